@@ -1,0 +1,52 @@
+# garmentnet: `make demo` and `make test` work on a fresh machine (they install first).
+SHELL := /bin/bash
+PY := .venv/bin/python
+PIP := .venv/bin/pip
+STAMP := .venv/.stamp-install
+DEMO_DIR ?= demo
+
+.PHONY: install system-deps test test-fast lint format demo bench clean
+
+install: $(STAMP)
+
+# Debian's libLLVM 19 lets Mitsuba/drjit use the llvm_ad_rgb variant (3x faster than scalar_rgb);
+# the system's libLLVM 15 makes drjit abort. Optional: without it rendering falls back to scalar_rgb.
+system-deps:
+	@if [ ! -e /usr/lib/x86_64-linux-gnu/libLLVM-19.so ] && [ ! -e /usr/lib/x86_64-linux-gnu/libLLVM-19.so.1 ] && command -v apt-get >/dev/null; then \
+	  echo "installing libllvm19 (for Mitsuba's llvm variant)"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libllvm19) >/dev/null 2>&1 \
+	    || echo "libllvm19 not installed: rendering will use mitsuba's scalar_rgb variant"; \
+	fi
+
+$(STAMP): pyproject.toml
+	@$(MAKE) --no-print-directory system-deps
+	@test -x $(PY) || python3.11 -m venv .venv || python3 -m venv .venv
+	$(PIP) install -q --upgrade pip
+	# the CPU wheel first: a bare torch requirement could pull a multi-GB CUDA build
+	$(PIP) install -q torch==2.13.0
+	$(PIP) install -q -e '.[dev]'
+	@touch $(STAMP)
+
+test: install
+	$(PY) -m pytest -q
+
+test-fast: install
+	$(PY) -m pytest -q -m "not slow"
+
+lint: install
+	.venv/bin/ruff check src tests bench *.py
+	.venv/bin/ruff format --check src tests bench *.py
+
+format: install
+	.venv/bin/ruff format src tests bench *.py
+	.venv/bin/ruff check --fix src tests bench *.py
+
+# generate a small dataset if none exists, train, evaluate, print where the results are
+demo: install
+	$(PY) -m garmentnet.tasks.demo out_dir=$(DEMO_DIR)
+
+bench: install
+	$(PY) bench/run_all.py
+
+clean:
+	rm -rf .venv logs outputs multirun .pytest_cache .ruff_cache

@@ -1,0 +1,8 @@
+# Mitsuba 3: cuda_ad_rgb on a GPU, llvm_ad_rgb with a usable libLLVM, else scalar_rgb
+variant: null
+resolution: 128       # rendered square, then cropped around the garment (5 px) and resized to 64
+spp: 16
+yaw_deg: 30           # front/back cameras on the pelvis normal, +-yaw and +-pitch
+pitch_deg: 10
+image_size: 64
+pad: 5

@@ -1,0 +1,12 @@
+# @package _global_
+# the paper's scale (~100k T-shirt samples with 7 bodies): for a GPU or a cluster
+# (python generate.py -m size=paper jobs=64 job='range(0,64)' hydra/launcher=submitit_slurm)
+size:
+  name: paper
+body:
+  num_bodies: 7
+motion:
+  max_frames: null
+  chunk_frames: 120
+render:
+  spp: 32

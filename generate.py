@@ -1,0 +1,18 @@
+"""Synthesize a garment dataset: python generate.py garment=tshirt size=tiny out_dir=DIR seed=0"""
+
+import hydra
+from omegaconf import DictConfig
+
+from garmentnet.cli import one_line_errors
+
+
+@hydra.main(version_base="1.3", config_path="conf", config_name="generate")
+@one_line_errors
+def main(cfg: DictConfig) -> None:
+    from garmentnet.tasks.generate import generate
+
+    generate(cfg)
+
+
+if __name__ == "__main__":
+    main()

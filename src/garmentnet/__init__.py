@@ -1,0 +1,2 @@
+"""garmentnet: DeepGarment reproduced and extended."""
+__version__ = "0.1.0"

@@ -1,0 +1,464 @@
+"""The dataset contract, format v1: the one place that knows how a dataset is laid out.
+
+A dataset is a directory::
+
+    manifest.json        what is in it; a shard listed here is complete
+    template.npz         vertices (n, 3) f4, faces (m, 3) i4, body_vertices (nb, 3) f4, body_faces (mb, 3) i4
+    shards/<id>/         one per generation job: a Zarr v3 group of per-sample arrays + shard.json
+
+Per-sample arrays (N = samples in a shard, V = views, n = garment vertices, nb = body vertices):
+
+    images          (N, V, 64, 64, 3) uint8   masked garment crops, background exactly 0
+    masks           (N, V, 64, 64)    uint8   0 or 255
+    garment         (N, n, 3)         float32 metres, z up, root translation/rotation removed
+    body_vertices   (N, nb, 3)        float32 the body of the same frame, same root-relative frame
+    body_closest    (N, n)            int32   index of each garment vertex's closest body vertex
+    camera          (N, V, 10)        float32 origin xyz, target xyz, up xyz, fov (degrees), world frame
+    light           (N, V, 4)         float32 sun direction xyz (towards the sun), turbidity
+    color           (N, V, 3)         float32 diffuse garment albedo, linear RGB in [0, 1]
+    root            (N, 4, 4)         float32 world-from-root transform removed from garment/body
+    sequence, frame, body_id, motion_id  (N,) int32   provenance; ``sequence`` is the split unit
+
+Writers call :class:`DatasetWriter`; everything that reads goes through :func:`open_dataset`.
+Shards are written under a temporary name and renamed when complete, so an interrupted job never
+leaves a shard that counts; :meth:`DatasetWriter.finalize` rebuilds the manifest from the complete
+shards, which is also how the shards of several parallel jobs become one dataset.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+import uuid
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FORMAT_VERSION = 1
+IMAGE_SIZE = 64
+VIEWS = ("front", "back")
+MANIFEST = "manifest.json"
+TEMPLATE = "template.npz"
+SHARD_META = "shard.json"
+SHARDS = "shards"
+
+# name -> (dtype, trailing shape; symbols are resolved against the template / manifest)
+ARRAY_SPEC: dict[str, tuple[str, tuple]] = {
+    "images": ("uint8", ("V", IMAGE_SIZE, IMAGE_SIZE, 3)),
+    "masks": ("uint8", ("V", IMAGE_SIZE, IMAGE_SIZE)),
+    "garment": ("float32", ("n", 3)),
+    "body_vertices": ("float32", ("nb", 3)),
+    "body_closest": ("int32", ("n",)),
+    "camera": ("float32", ("V", 10)),
+    "light": ("float32", ("V", 4)),
+    "color": ("float32", ("V", 3)),
+    "root": ("float32", (4, 4)),
+    "sequence": ("int32", ()),
+    "frame": ("int32", ()),
+    "body_id": ("int32", ()),
+    "motion_id": ("int32", ()),
+}
+TEMPLATE_KEYS = ("vertices", "faces", "body_vertices", "body_faces")
+
+
+class DatasetError(ValueError):
+    """A dataset on disk does not satisfy the contract; the message names the file and the problem."""
+
+
+def faces_hash(faces: np.ndarray) -> str:
+    """Identity of a garment topology: checkpoints record it and refuse a dataset that differs."""
+    faces = np.ascontiguousarray(faces, dtype=np.int32)
+    return hashlib.sha256(faces.tobytes()).hexdigest()[:16]
+
+
+def array_checksum(array: np.ndarray) -> str:
+    """sha256 of dtype, shape and decoded bytes: independent of the container's chunking/codec."""
+    array = np.ascontiguousarray(array)
+    digest = hashlib.sha256(f"{array.dtype.str}{array.shape}".encode())
+    digest.update(array.tobytes())
+    return digest.hexdigest()
+
+
+def _write_json_atomic(path: Path, payload: Mapping[str, Any]) -> None:
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")
+    tmp.write_text(json.dumps(payload, indent=2, sort_keys=True, default=_json_default))
+    os.replace(tmp, path)
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serializable: {type(obj).__name__}")
+
+
+def _resolve_shape(trailing: tuple, dims: Mapping[str, int]) -> tuple[int, ...]:
+    return tuple(dims[d] if isinstance(d, str) else d for d in trailing)
+
+
+@dataclass
+class Dataset:
+    """A dataset opened for reading. ``arrays[name]`` is an array-like of leading size ``len(self)``
+    that concatenates the shards lazily; ``np.asarray`` or slicing loads it."""
+
+    root: Path
+    manifest: dict
+    template: dict[str, np.ndarray]
+    arrays: dict[str, ShardedArray]
+
+    def __len__(self) -> int:
+        return int(self.manifest["num_samples"])
+
+    @property
+    def garment(self) -> str:
+        return self.manifest["garment"]
+
+    @property
+    def template_hash(self) -> str:
+        return faces_hash(self.template["faces"])
+
+
+class ShardedArray:
+    """Read-only concatenation of one array over all shards (lazy; each shard is a Zarr array)."""
+
+    def __init__(self, parts: list):
+        self.parts = parts
+        self.offsets = np.cumsum([0] + [p.shape[0] for p in parts])
+        first = parts[0]
+        self.shape = (int(self.offsets[-1]), *first.shape[1:])
+        self.dtype = np.dtype(first.dtype)
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    def __array__(self, dtype=None, copy=None):
+        out = np.concatenate([np.asarray(p[...]) for p in self.parts], axis=0)
+        return out.astype(dtype) if dtype is not None else out
+
+    def __getitem__(self, index):
+        if isinstance(index, (int, np.integer)):
+            index = int(index) + (self.shape[0] if index < 0 else 0)
+            shard = int(np.searchsorted(self.offsets, index, side="right")) - 1
+            return np.asarray(self.parts[shard][index - self.offsets[shard]])
+        if isinstance(index, slice):
+            return self.take(np.arange(self.shape[0])[index])
+        return self.take(np.asarray(index))
+
+    def take(self, indices: np.ndarray) -> np.ndarray:
+        indices = np.asarray(indices, dtype=np.int64)
+        out = np.empty((len(indices), *self.shape[1:]), dtype=self.dtype)
+        shard_of = np.searchsorted(self.offsets, indices, side="right") - 1
+        for shard in np.unique(shard_of):
+            sel = np.nonzero(shard_of == shard)[0]
+            local = indices[sel] - self.offsets[shard]
+            order = np.argsort(local)
+            block = self.parts[shard].get_orthogonal_selection((local[order],))
+            out[sel[order]] = block
+        return out
+
+
+def _open_zarr_group(path: Path, mode: str):
+    import zarr
+
+    return zarr.open_group(str(path), mode=mode)
+
+
+def open_dataset(root: str | os.PathLike) -> Dataset:
+    """Open a dataset directory for reading. Raises :class:`DatasetError` naming what is wrong."""
+    root = Path(root)
+    if not root.is_dir():
+        raise DatasetError(f"{root}: dataset directory does not exist")
+    manifest_path = root / MANIFEST
+    if not manifest_path.is_file():
+        raise DatasetError(f"{manifest_path}: missing (not a garmentnet dataset, or never finalized)")
+    try:
+        manifest = json.loads(manifest_path.read_text())
+    except json.JSONDecodeError as err:
+        raise DatasetError(f"{manifest_path}: not valid JSON ({err.msg}, line {err.lineno})") from None
+    version = manifest.get("format_version")
+    if version != FORMAT_VERSION:
+        raise DatasetError(
+            f"{manifest_path}: format version {version!r}, this garmentnet reads version {FORMAT_VERSION}"
+        )
+    template = load_template(root / TEMPLATE)
+    if not manifest.get("shards"):
+        raise DatasetError(f"{manifest_path}: lists no shards")
+    groups = []
+    for shard in manifest["shards"]:
+        path = root / SHARDS / shard["id"]
+        if not path.is_dir():
+            raise DatasetError(f"{path}: listed in the manifest but missing")
+        groups.append(_open_zarr_group(path, "r"))
+    arrays = {}
+    for name in ARRAY_SPEC:
+        missing = [s["id"] for s, g in zip(manifest["shards"], groups, strict=True) if name not in g]
+        if missing:
+            raise DatasetError(f"{root / SHARDS / missing[0]}: array {name!r} missing")
+        arrays[name] = ShardedArray([g[name] for g in groups])
+    return Dataset(root=root, manifest=manifest, template=template, arrays=arrays)
+
+
+def load_template(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    path = Path(path)
+    if not path.is_file():
+        raise DatasetError(f"{path}: template missing")
+    try:
+        with np.load(path) as npz:
+            template = {k: npz[k] for k in npz.files}
+    except Exception as err:  # a truncated zip raises one of several types
+        raise DatasetError(f"{path}: unreadable template ({type(err).__name__})") from None
+    missing = [k for k in TEMPLATE_KEYS if k not in template]
+    if missing:
+        raise DatasetError(f"{path}: template lacks {', '.join(missing)}")
+    return template
+
+
+def validate(root: str | os.PathLike, *, checksums: bool = True) -> Dataset:
+    """Check shapes, dtypes, ranges and checksums; raise one :class:`DatasetError` on the first problem."""
+    ds = open_dataset(root)
+    t = ds.template
+    n, nb = len(t["vertices"]), len(t["body_vertices"])
+    if t["vertices"].shape != (n, 3) or t["faces"].ndim != 2 or t["faces"].shape[1] != 3:
+        raise DatasetError(f"{ds.root / TEMPLATE}: vertices must be (n, 3) and faces (m, 3)")
+    if t["faces"].min() < 0 or t["faces"].max() >= n:
+        raise DatasetError(f"{ds.root / TEMPLATE}: face indices outside [0, {n})")
+    if t["body_faces"].max() >= nb:
+        raise DatasetError(f"{ds.root / TEMPLATE}: body face indices outside [0, {nb})")
+    counts = ds.manifest.get("template", {})
+    if counts and (counts.get("num_vertices") != n or counts.get("faces_hash") != faces_hash(t["faces"])):
+        raise DatasetError(f"{ds.root / MANIFEST}: template counts/hash disagree with template.npz")
+    dims = {"V": len(ds.manifest["views"]), "n": n, "nb": nb}
+    total = 0
+    for shard in ds.manifest["shards"]:
+        path = ds.root / SHARDS / shard["id"]
+        group = _open_zarr_group(path, "r")
+        size = int(shard["num_samples"])
+        total += size
+        for name, (dtype, trailing) in ARRAY_SPEC.items():
+            arr = group[name]
+            expect = (size, *_resolve_shape(trailing, dims))
+            if tuple(arr.shape) != expect:
+                raise DatasetError(f"{path}/{name}: shape {tuple(arr.shape)}, expected {expect}")
+            if np.dtype(arr.dtype) != np.dtype(dtype):
+                raise DatasetError(f"{path}/{name}: dtype {arr.dtype}, expected {dtype}")
+            data = np.asarray(arr[...])
+            if checksums and array_checksum(data) != shard["checksums"].get(name):
+                raise DatasetError(f"{path}/{name}: checksum mismatch (corrupted or modified)")
+            _check_range(path, name, data, dims)
+    if total != len(ds):
+        raise DatasetError(f"{ds.root / MANIFEST}: num_samples {len(ds)} but shards hold {total}")
+    return ds
+
+
+def _check_range(path: Path, name: str, data: np.ndarray, dims: Mapping[str, int]) -> None:
+    if data.dtype.kind == "f" and not np.isfinite(data).all():
+        raise DatasetError(f"{path}/{name}: non-finite values")
+    if name == "masks" and not np.isin(data, (0, 255)).all():
+        raise DatasetError(f"{path}/{name}: mask values other than 0 and 255")
+    if name == "images":
+        masks = np.asarray(_open_zarr_group(path, "r")["masks"][...])
+        if (data[masks == 0] != 0).any():
+            raise DatasetError(f"{path}/images: non-zero pixels outside the mask")
+    if name == "body_closest" and (data.min() < 0 or data.max() >= dims["nb"]):
+        raise DatasetError(f"{path}/{name}: indices outside [0, {dims['nb']})")
+    if name in ("garment", "body_vertices") and np.abs(data).max() > 10.0:
+        raise DatasetError(f"{path}/{name}: coordinates beyond 10 m (wrong units?)")
+
+
+class DatasetWriter:
+    """Write a dataset shard by shard. Safe for several processes writing different shards of the
+    same root at once (each shard is renamed into place atomically; the template is identical).
+
+    >>> w = DatasetWriter(root, garment="tshirt", template=tmpl, config=cfg)
+    >>> if not w.has_shard("b00_m00"): w.write_shard("b00_m00", arrays, meta)
+    >>> w.finalize()
+    """
+
+    def __init__(
+        self,
+        root: str | os.PathLike,
+        *,
+        garment: str,
+        template: Mapping[str, np.ndarray],
+        config: Mapping[str, Any] | None = None,
+        views: tuple[str, ...] = VIEWS,
+        fps: float = 30.0,
+        extra: Mapping[str, Any] | None = None,
+    ):
+        self.root = Path(root)
+        self.garment = garment
+        self.views = list(views)
+        self.fps = float(fps)
+        self.config = dict(config or {})
+        self.extra = dict(extra or {})
+        self.template = {k: np.asarray(template[k]) for k in TEMPLATE_KEYS}
+        self.template["vertices"] = self.template["vertices"].astype(np.float32)
+        self.template["body_vertices"] = self.template["body_vertices"].astype(np.float32)
+        self.template["faces"] = self.template["faces"].astype(np.int32)
+        self.template["body_faces"] = self.template["body_faces"].astype(np.int32)
+        self._check_compatible()
+        (self.root / SHARDS).mkdir(parents=True, exist_ok=True)
+        self._write_template()
+
+    def _check_compatible(self) -> None:
+        """Refuse a directory that holds another dataset (other garment, topology or version)."""
+        if not self.root.exists():
+            return
+        if not self.root.is_dir():
+            raise DatasetError(f"{self.root}: exists and is not a directory")
+        manifest_path = self.root / MANIFEST
+        template_path = self.root / TEMPLATE
+        if manifest_path.is_file():
+            manifest = json.loads(manifest_path.read_text())
+            if manifest.get("format_version") != FORMAT_VERSION or manifest.get("garment") != self.garment:
+                raise DatasetError(
+                    f"{self.root}: holds another dataset (garment {manifest.get('garment')!r}, "
+                    f"format {manifest.get('format_version')!r}); choose another out_dir"
+                )
+        if template_path.is_file():
+            old = load_template(template_path)
+            if faces_hash(old["faces"]) != faces_hash(self.template["faces"]):
+                raise DatasetError(f"{self.root}: holds a dataset of another garment topology")
+        elif any(p for p in self.root.iterdir() if p.name not in (SHARDS, MANIFEST, ".lock")):
+            if not (self.root / SHARDS).is_dir():
+                raise DatasetError(f"{self.root}: not empty and not a garmentnet dataset")
+
+    def _write_template(self) -> None:
+        path = self.root / TEMPLATE
+        if path.is_file():
+            return
+        tmp = self.root / f".{TEMPLATE}.{uuid.uuid4().hex[:8]}.tmp.npz"
+        np.savez(tmp, **self.template)
+        os.replace(tmp, path)
+
+    def shard_path(self, shard_id: str) -> Path:
+        return self.root / SHARDS / shard_id
+
+    def has_shard(self, shard_id: str) -> bool:
+        """True when the shard is complete (renamed into place with its shard.json)."""
+        return (self.shard_path(shard_id) / SHARD_META).is_file()
+
+    def write_shard(
+        self, shard_id: str, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any] | None = None
+    ) -> Path:
+        """Write all per-sample arrays of one shard atomically. ``meta`` may hold ``timings``
+        (stage -> seconds), ``rejected`` (reason -> count) and anything else JSON-serializable."""
+        n, nb, views = len(self.template["vertices"]), len(self.template["body_vertices"]), len(self.views)
+        dims = {"V": views, "n": n, "nb": nb}
+        size = None
+        for name, (dtype, trailing) in ARRAY_SPEC.items():
+            if name not in arrays:
+                raise DatasetError(f"shard {shard_id}: array {name!r} missing")
+            arr = np.asarray(arrays[name])
+            size = arr.shape[0] if size is None else size
+            expect = (size, *_resolve_shape(trailing, dims))
+            if arr.shape != expect:
+                raise DatasetError(f"shard {shard_id}: {name} has shape {arr.shape}, expected {expect}")
+        if size == 0:
+            raise DatasetError(f"shard {shard_id}: no samples")
+        final = self.shard_path(shard_id)
+        tmp = self.root / SHARDS / f".{shard_id}.{uuid.uuid4().hex[:8]}.tmp"
+        group = _open_zarr_group(tmp, "w")
+        checksums = {}
+        for name, (dtype, _) in ARRAY_SPEC.items():
+            data = np.ascontiguousarray(np.asarray(arrays[name]).astype(dtype, copy=False))
+            chunks = (min(64, size), *data.shape[1:])
+            zarr_arr = group.create_array(name, shape=data.shape, dtype=data.dtype, chunks=chunks)
+            zarr_arr[...] = data
+            checksums[name] = array_checksum(data)
+        shard_meta = {
+            "id": shard_id,
+            "num_samples": int(size),
+            "checksums": checksums,
+            "written": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            **dict(meta or {}),
+        }
+        _write_json_atomic(tmp / SHARD_META, shard_meta)
+        if final.exists():  # an incomplete leftover (no shard.json) or a redo: replace it
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+        return final
+
+    def clean_incomplete(self) -> list[str]:
+        """Remove temporary and incomplete shard directories left by interrupted jobs."""
+        removed = []
+        for path in (self.root / SHARDS).iterdir():
+            if path.name.startswith(".") or not (path / SHARD_META).is_file():
+                shutil.rmtree(path, ignore_errors=True)
+                removed.append(path.name)
+        return removed
+
+    def finalize(self, **manifest_extra: Any) -> dict:
+        """(Re)build manifest.json from every complete shard; returns the manifest.
+
+        Parallel jobs each finalize after their last shard; the lock makes list-and-write one step,
+        so the last job to finalize lists every shard (a shard is renamed before its job finalizes).
+        """
+        import fcntl
+
+        with open(self.root / ".lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            return self._finalize_locked(**manifest_extra)
+
+    def _finalize_locked(self, **manifest_extra: Any) -> dict:
+        shards, timings, rejected = [], {}, {}
+        for path in sorted((self.root / SHARDS).iterdir()):
+            meta_path = path / SHARD_META
+            if path.name.startswith(".") or not meta_path.is_file():
+                continue
+            meta = json.loads(meta_path.read_text())
+            shards.append({k: meta[k] for k in ("id", "num_samples", "checksums")})
+            for stage, sec in meta.get("timings", {}).items():
+                timings[stage] = timings.get(stage, 0.0) + float(sec)
+            for reason, count in meta.get("rejected", {}).items():
+                rejected[reason] = rejected.get(reason, 0) + int(count)
+        if not shards:
+            raise DatasetError(f"{self.root}: no complete shard to finalize")
+        manifest = {
+            "format_version": FORMAT_VERSION,
+            "garment": self.garment,
+            "num_samples": sum(s["num_samples"] for s in shards),
+            "num_shards": len(shards),
+            "shards": shards,
+            "split": {"default": "random", "test_fraction": 0.1, "unit": "sequence"},
+            "units": "m",
+            "up_axis": "z",
+            "image_size": IMAGE_SIZE,
+            "views": self.views,
+            "fps": self.fps,
+            "template": {
+                "num_vertices": len(self.template["vertices"]),
+                "num_faces": len(self.template["faces"]),
+                "faces_hash": faces_hash(self.template["faces"]),
+                "num_body_vertices": len(self.template["body_vertices"]),
+            },
+            "config": self.config,
+            "versions": package_versions(),
+            "timings_s": timings,
+            "rejected_frames": rejected,
+            **self.extra,
+            **manifest_extra,
+        }
+        _write_json_atomic(self.root / MANIFEST, manifest)
+        return manifest
+
+
+def package_versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {}
+    for pkg in ("garmentnet", "anny", "newton", "warp-lang", "mitsuba", "torch", "numpy", "zarr"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            pass
+    return out

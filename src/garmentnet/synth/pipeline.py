@@ -1,0 +1,270 @@
+"""The generator: body -> motion -> cloth simulation -> rendering -> dataset shards.
+
+One *sequence* (a body playing one chunk of one motion) is one shard: simulated from the settled
+template, recorded at 30 fps, each valid frame rendered from a front and a back camera. Shards are
+planned deterministically from the config, so a job that dies is resumed by re-running the same
+command (complete shards are kept), and the plan can be split over several processes or cluster
+jobs (``jobs``/``job``), whose shards one manifest then lists.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from garmentnet.data.format import DatasetWriter
+from garmentnet.data.preprocess import crop_resize
+from garmentnet.geometry.proximity import closest_vertices
+from garmentnet.synth import body as body_lib
+from garmentnet.synth import motion as motion_lib
+from garmentnet.synth import render as render_lib
+from garmentnet.synth.garment import GarmentTemplate, load_template
+from garmentnet.synth.simulate import simulate
+
+log = logging.getLogger(__name__)
+MIN_MASK_FRACTION = 0.02  # of the rendered frame: below this the garment is out of view
+
+
+@dataclass(frozen=True)
+class SequencePlan:
+    """One unit of work: body ``body_id`` plays frames [start, stop) of motion ``motion_id``."""
+
+    sequence: int
+    body_id: int
+    motion_id: int
+    start: int
+    stop: int
+
+    @property
+    def shard_id(self) -> str:
+        return f"b{self.body_id:02d}_m{self.motion_id:02d}_f{self.start:05d}"
+
+
+def rigid_fit(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+    """4x4 rigid transform (Kabsch) taking points ``src (n,3)`` onto ``dst (n,3)``."""
+    cs, cd = src.mean(0), dst.mean(0)
+    u, _, vt = np.linalg.svd((src - cs).T @ (dst - cd))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    out = np.eye(4)
+    out[:3, :3], out[:3, 3] = rot, cd - rot @ cs
+    return out
+
+
+def apply(transform: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Apply a 4x4 transform (or a (T,4,4) stack) to points (..., n, 3)."""
+    return (points @ np.swapaxes(transform[..., :3, :3], -1, -2)) + transform[..., None, :3, 3]
+
+
+def rest_root(body: body_lib.Body, motion: motion_lib.Motion) -> np.ndarray:
+    """rest-frame-from-root transform of ``body`` in its rest pose (first lead-in frame)."""
+    seq = body.animate(_slice(motion, 0, 1), lead_in=1)
+    placement = rigid_fit(body.rest_vertices.astype(np.float64), seq.vertices[0].astype(np.float64))
+    return np.linalg.inv(placement) @ seq.root[0]
+
+
+def _slice(motion: motion_lib.Motion, start: int, stop: int) -> motion_lib.Motion:
+    from dataclasses import replace
+
+    return replace(
+        motion,
+        rotations=motion.rotations[start:stop],
+        root_translation=motion.root_translation[start:stop],
+    )
+
+
+def plan_sequences(num_bodies: int, motions: list, *, max_frames, chunk_frames) -> list[SequencePlan]:
+    plans = []
+    for b in range(num_bodies):
+        for m, motion in enumerate(motions):
+            total = motion.num_frames if max_frames is None else min(motion.num_frames, max_frames)
+            chunk = chunk_frames or total
+            for start in range(0, total, chunk):
+                stop = min(total, start + chunk)
+                if stop - start >= 2:
+                    plans.append(SequencePlan(len(plans), b, m, start, stop))
+    return plans
+
+
+def load_motions(cfg) -> list[motion_lib.Motion]:
+    if cfg.source is None:
+        return [motion_lib.builtin_motion(name, fps=cfg.fps) for name in cfg.names]
+    source = Path(cfg.source)
+    if not source.is_dir():
+        raise motion_lib.MotionError(f"{source}: motion.source is not a directory")
+    files = sorted(p for p in source.iterdir() if p.suffix.lower() in (".bvh", ".amc"))
+    if not files:
+        raise motion_lib.MotionError(f"{source}: no .bvh or .amc files")
+    motions = []
+    for path in files:
+        if path.suffix.lower() == ".amc":
+            asf = sorted(source.glob("*.asf"))
+            if not asf:
+                raise motion_lib.MotionError(f"{path}: no .asf skeleton beside it")
+            subject = path.stem.split("_")[0]
+            match = [a for a in asf if a.stem == subject] or asf
+            motions.append(motion_lib.load_motion(match[0], fps=cfg.fps, amc=path))
+        else:
+            motions.append(motion_lib.load_motion(path, fps=cfg.fps))
+    return motions
+
+
+class Generator:
+    """Holds what every sequence of one dataset shares: bodies, motions, the settled template."""
+
+    def __init__(self, cfg):
+        self.cfg = cfg
+        gender = cfg.body.gender
+        self.reference_body = body_lib.make_body(body_lib.reference_phenotype(gender))
+        self.template: GarmentTemplate = load_template(cfg.garment.template, self.reference_body)
+        if cfg.body.mesh is not None:
+            self.bodies = [body_lib.load_body_mesh(cfg.body.mesh, cfg.body.skeleton)]
+        else:
+            phenotypes = body_lib.sample_phenotypes(cfg.body.num_bodies, gender=gender, seed=cfg.seed)
+            self.bodies = [body_lib.make_body(p) for p in phenotypes]
+        self.motions = load_motions(cfg.motion)
+        self.plans = plan_sequences(
+            len(self.bodies),
+            self.motions,
+            max_frames=cfg.motion.max_frames,
+            chunk_frames=cfg.motion.chunk_frames,
+        )
+        # the GfG reference: the settled template in the reference body's root frame
+        self.ref_root = rest_root(self.reference_body, self.motions[0])
+        inv = np.linalg.inv(self.ref_root)
+        self.dataset_template = {
+            "vertices": apply(inv, self.template.vertices.astype(np.float64)).astype(np.float32),
+            "faces": self.template.faces,
+            "body_vertices": apply(inv, self.reference_body.rest_vertices.astype(np.float64)).astype(
+                np.float32
+            ),
+            "body_faces": self.reference_body.faces,
+        }
+
+    def writer(self, out_dir, config: dict) -> DatasetWriter:
+        return DatasetWriter(
+            out_dir,
+            garment=self.cfg.garment.name,
+            template=self.dataset_template,
+            config=config,
+            fps=self.cfg.motion.fps,
+            extra={
+                "motions": [m.name for m in self.motions],
+                "bodies": [dict(getattr(b, "phenotype", {}) or {}) for b in self.bodies],
+                "num_sequences": len(self.plans),
+            },
+        )
+
+    def body_frames(self, plan: SequencePlan) -> tuple[np.ndarray, np.ndarray, int]:
+        """World body vertices for the whole simulation (morph + lead-in + settle + motion), the
+        garment's start positions, and the index of the first recorded frame."""
+        sim = self.cfg.sim
+        body = self.bodies[plan.body_id]
+        motion = _slice(self.motions[plan.motion_id], plan.start, plan.stop)
+        seq = body.animate(motion, lead_in=sim.lead_in_frames)
+        # where the lead-in puts the rest pose in the world; the template follows it there
+        placement = rigid_fit(body.rest_vertices.astype(np.float64), seq.vertices[0].astype(np.float64))
+        ref_world = apply(placement, self.reference_body.rest_vertices.astype(np.float64))
+        weights = np.linspace(0.0, 1.0, sim.morph_frames + 1)[:-1, None, None]
+        morph = (1 - weights) * ref_world[None] + weights * seq.vertices[0][None].astype(np.float64)
+        first = sim.lead_in_frames
+        settle = np.repeat(seq.vertices[first : first + 1], sim.settle_frames, axis=0)
+        frames = np.concatenate(
+            [morph, seq.vertices[:first], settle, seq.vertices[first:]], axis=0
+        ).astype(np.float32)
+        garment_start = apply(placement, self.template.vertices.astype(np.float64)).astype(np.float32)
+        self._roots = seq.root[first:]
+        return frames, garment_start, len(morph) + first + sim.settle_frames
+
+    def run_sequence(self, plan: SequencePlan, rng: np.random.Generator) -> tuple[dict, dict]:
+        """Simulate and render one sequence; returns (arrays for the shard, meta)."""
+        cfg = self.cfg
+        timings: dict[str, float] = {}
+        t0 = time.perf_counter()
+        frames, garment_start, record_from = self.body_frames(plan)
+        roots = self._roots
+        timings["body"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        template = GarmentTemplate(self.template.name, garment_start, self.template.faces)
+        result = simulate(
+            template,
+            self.bodies[plan.body_id].faces,
+            frames,
+            fps=cfg.motion.fps,
+            substeps=cfg.sim.substeps,
+            iterations=cfg.sim.iterations,
+            solver=cfg.sim.solver,
+            device=cfg.sim.device,
+            max_inside_fraction=cfg.sim.max_inside_fraction,
+        )
+        timings["simulate"] = time.perf_counter() - t0
+        rejected: dict[str, int] = {}
+        samples = []
+        body_faces = self.bodies[plan.body_id].faces
+        t_render = 0.0
+        for i in range(record_from, len(frames)):
+            t = i - record_from
+            if not result.valid[i]:
+                reason = result.reasons[i] or "invalid"
+                rejected[reason] = rejected.get(reason, 0) + 1
+                continue
+            t1 = time.perf_counter()
+            sample = self.render_frame(result.vertices[i], frames[i], body_faces, roots[t], rng)
+            t_render += time.perf_counter() - t1
+            if sample is None:
+                rejected["garment_out_of_view"] = rejected.get("garment_out_of_view", 0) + 1
+                continue
+            sample.update(
+                sequence=plan.sequence, frame=plan.start + t, body_id=plan.body_id, motion_id=plan.motion_id
+            )
+            samples.append(sample)
+        timings["render"] = t_render
+        arrays = {k: np.stack([s[k] for s in samples]) for k in samples[0]} if samples else {}
+        meta = {
+            "timings": timings,
+            "rejected": rejected,
+            "plan": plan.__dict__,
+            "num_frames_simulated": len(frames),
+        }
+        return arrays, meta
+
+    def render_frame(self, garment_w, body_w, body_faces, root, rng) -> dict | None:
+        r = self.cfg.render
+        cameras = render_lib.sample_views(rng, root, yaw_deg=r.yaw_deg, pitch_deg=r.pitch_deg)
+        light = render_lib.sample_light(rng)
+        color = render_lib.sample_color(rng)
+        rgb, mask = render_lib.render_views(
+            garment_w,
+            self.template.faces,
+            body_w,
+            body_faces,
+            cameras,
+            light,
+            color,
+            resolution=r.resolution,
+            spp=r.spp,
+            variant=r.variant,
+        )
+        if (mask.reshape(len(mask), -1).mean(1) < MIN_MASK_FRACTION).any():
+            return None
+        crops = [crop_resize(rgb[v], mask[v], size=r.image_size, pad=r.pad) for v in range(len(rgb))]
+        inv = np.linalg.inv(root.astype(np.float64))
+        garment = apply(inv, garment_w.astype(np.float64)).astype(np.float32)
+        body = apply(inv, body_w.astype(np.float64)).astype(np.float32)
+        closest, _ = closest_vertices(garment, body)
+        views = len(cameras)
+        return {
+            "images": np.stack([c[0] for c in crops]),
+            "masks": np.stack([c[1] for c in crops]),
+            "garment": garment,
+            "body_vertices": body,
+            "body_closest": closest.astype(np.int32),
+            "camera": np.asarray(cameras, np.float32),
+            "light": np.repeat(np.asarray(light, np.float32)[None], views, axis=0),
+            "color": np.repeat(np.asarray(color, np.float32)[None], views, axis=0),
+            "root": root.astype(np.float32),
+        }

@@ -1,0 +1,80 @@
+"""generate(cfg): build (or resume) a dataset from a composed ``conf/generate.yaml``."""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from garmentnet.data.format import DatasetWriter
+
+log = logging.getLogger(__name__)
+
+
+def _my_plans(plans, jobs: int, job: int | None):
+    if job is None:
+        return plans
+    if not 0 <= job < jobs:
+        from garmentnet.cli import UserError
+
+        raise UserError(f"job={job}: must be in [0, jobs={jobs})")
+    return plans[job::jobs]
+
+
+def generate(cfg: DictConfig) -> Path:
+    """Write every planned shard this job owns that is not complete yet; finalize the manifest."""
+    from rich.console import Console
+    from rich.table import Table
+    from tqdm import tqdm
+
+    from garmentnet.synth.pipeline import Generator
+
+    out_dir = Path(cfg.out_dir).expanduser()
+    started = time.perf_counter()
+    gen = Generator(cfg)
+    config = OmegaConf.to_container(cfg, resolve=True)
+    writer: DatasetWriter = gen.writer(out_dir, config)
+    if cfg.job is None:
+        writer.clean_incomplete()
+    plans = _my_plans(gen.plans, cfg.jobs, cfg.job)
+    todo = [p for p in plans if not writer.has_shard(p.shard_id)]
+    log.info("%d sequences planned for this job, %d to do (%s)", len(plans), len(todo), out_dir)
+    frames = sum(p.stop - p.start for p in todo)
+    written, stages = 0, {}
+    with tqdm(total=frames, unit="frame", disable=not cfg.progress, desc=f"{cfg.garment.name}") as bar:
+        for plan in todo:
+            rng = np.random.default_rng([int(cfg.seed), plan.sequence])
+            arrays, meta = gen.run_sequence(plan, rng)
+            if arrays:
+                writer.write_shard(plan.shard_id, arrays, meta)
+                written += len(arrays["garment"])
+            else:
+                log.warning("sequence %s: every frame rejected %s", plan.shard_id, meta["rejected"])
+            for stage, sec in meta["timings"].items():
+                stages[stage] = stages.get(stage, 0.0) + sec
+            bar.update(plan.stop - plan.start)
+            elapsed = bar.format_dict["elapsed"] or 1e-9
+            bar.set_postfix(samples=written, samples_per_s=f"{written / elapsed:.2f}")
+    manifest = None
+    if cfg.finalize:
+        manifest = writer.finalize(generation_seconds=time.perf_counter() - started)
+        if cfg.contact_sheet:
+            from garmentnet.synth.contact_sheet import contact_sheet
+
+            contact_sheet(out_dir, out_dir / "contact_sheet.png")
+    table = Table(title=f"garmentnet dataset {out_dir}")
+    for column in ("what", "value"):
+        table.add_column(column)
+    table.add_row("sequences written (this job)", str(len(todo)))
+    table.add_row("samples written (this job)", str(written))
+    for stage, sec in stages.items():
+        per = sec / max(written, 1)
+        table.add_row(f"{stage} s/sample", f"{per:.3f}")
+    if manifest is not None:
+        table.add_row("samples in dataset", str(manifest["num_samples"]))
+        table.add_row("rejected frames", str(manifest["rejected_frames"] or "none"))
+    Console(stderr=True).print(table)
+    return out_dir
