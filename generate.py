@@ -3,7 +3,7 @@
 import hydra
 from omegaconf import DictConfig
 
-from garmentnet.cli import one_line_errors
+from garmentnet.cli import check_overrides, one_line_errors
 
 
 @hydra.main(version_base="1.3", config_path="conf", config_name="generate")
@@ -15,4 +15,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
+    check_overrides("generate")
     main()

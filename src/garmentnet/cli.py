@@ -40,3 +40,52 @@ def one_line_errors(fn: Callable) -> Callable:
             sys.exit(1)
 
     return wrapper
+
+
+def check_overrides(config_name: str, argv: list[str] | None = None) -> None:
+    """Compose the config once before Hydra does, so a bad override (an unknown key, a missing
+    group option, a syntax error) is one line and exit 1 rather than Hydra's multi-line report.
+    Sweeps are checked with their first value; hydra.* overrides are left to Hydra."""
+    from pathlib import Path
+
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    argv = sys.argv[1:] if argv is None else argv
+    if any(a.startswith("--") for a in argv):  # --cfg, --help, --info ... are Hydra's own
+        return
+    args = [a for a in argv if a not in ("-m", "--multirun")]
+    try:
+        parsed = OverridesParser.create().parse_overrides(args)
+    except Exception as err:  # Hydra's OverrideParseException carries a multi-line message
+        _die(f"command line: cannot parse overrides ({str(err).splitlines()[0]})")
+    plain = []
+    for override, text in zip(parsed, args, strict=True):
+        key = override.get_key_element()
+        if key.startswith("hydra") or override.key_or_group.startswith("hydra"):
+            continue
+        if override.is_sweep_override():
+            first = next(iter(override.sweep_string_iterator()), None)
+            if first is None:
+                continue
+            plain.append(f"{key}={first}")
+        else:
+            plain.append(text)
+    conf_dir = Path(__file__).resolve().parents[2] / "conf"
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(conf_dir), version_base="1.3"):
+            compose(config_name, overrides=plain)
+    except Exception as err:
+        cause = err.__cause__ or err
+        detail = str(cause).strip().splitlines()[0] if str(cause).strip() else type(cause).__name__
+        head = str(err).strip().splitlines()[0] if str(err).strip() else ""
+        _die(f"config: {head} {detail}" if detail not in head else f"config: {head}")
+    finally:
+        GlobalHydra.instance().clear()
+
+
+def _die(message: str) -> None:
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(1)
