@@ -1,0 +1,70 @@
+"""Write predicted garments: one mesh per frame (OBJ, PLY or GLB via trimesh) and a sequence .npz.
+
+Every file is written under a temporary name in the same directory and renamed into place, so an
+interrupted run never leaves a half-written mesh that looks complete.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import uuid
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FORMATS = ("obj", "ply", "glb")
+
+
+def _tmp_for(path: Path) -> Path:
+    # keep the real suffix last: trimesh and numpy pick the encoder from it
+    return path.with_name(f".{path.stem}.{uuid.uuid4().hex[:8]}.tmp{path.suffix}")
+
+
+def export_mesh(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray) -> Path:
+    """``vertices (n, 3)``, ``faces (m, 3)`` -> ``path`` (format from its suffix: .obj .ply .glb)."""
+    import trimesh
+
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower()
+    if fmt not in FORMATS:
+        raise ValueError(f"{path}: mesh format {fmt!r} not one of {', '.join(FORMATS)}")
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or not np.isfinite(vertices).all():
+        raise ValueError(f"{path}: vertices must be finite (n, 3), got {vertices.shape}")
+    # process=False keeps the template's vertex order and count (merging would renumber them)
+    mesh = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
+    tmp = _tmp_for(path)
+    mesh.export(tmp, file_type=fmt)
+    os.replace(tmp, path)
+    return path
+
+
+def save_npz(path: str | os.PathLike, **arrays: np.ndarray) -> Path:
+    path = Path(path)
+    tmp = _tmp_for(path)
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, path)
+    return path
+
+
+def save_json(path: str | os.PathLike, payload: Mapping[str, Any]) -> Path:
+    path = Path(path)
+    tmp = _tmp_for(path)
+    tmp.write_text(json.dumps(payload, indent=2, default=float))
+    os.replace(tmp, path)
+    return path
+
+
+def save_png(path: str | os.PathLike, image: np.ndarray) -> Path:
+    """``image (H, W, 3|4)`` uint8 or ``(H, W)`` -> PNG."""
+    import imageio.v3 as iio
+
+    path = Path(path)
+    tmp = _tmp_for(path)
+    iio.imwrite(tmp, np.asarray(image), extension=".png")
+    os.replace(tmp, path)
+    return path
