@@ -18,6 +18,9 @@ def _user_error_types() -> tuple[type[BaseException], ...]:
     for module, name in (
         ("garmentnet.synth.motion", "MotionError"),
         ("garmentnet.synth.garment", "GarmentError"),
+        ("garmentnet.synth.body", "BodyError"),
+        ("garmentnet.synth.render", "RenderError"),
+        ("garmentnet.synth.simulate", "SimError"),
         ("garmentnet.checkpoint", "CheckpointError"),
     ):
         try:
