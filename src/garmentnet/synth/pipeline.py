@@ -209,7 +209,7 @@ class Generator:
         for i in range(record_from, len(frames)):
             t = i - record_from
             if not result.valid[i]:
-                reason = result.reasons[i] or "invalid"
+                reason = (result.reasons[i] or "invalid").split(":")[0].strip()
                 rejected[reason] = rejected.get(reason, 0) + 1
                 continue
             t1 = time.perf_counter()
