@@ -2,3 +2,7 @@
 name: dress
 template: dress
 gender: female
+camera:               # a dress reaches the knee: aim lower and see more
+  target_offset: [0.0, 0.0, -0.05]
+  fov_deg: 30.0
+  distance: 2.6

@@ -2,3 +2,7 @@
 name: tshirt
 template: tshirt      # a built-in name, or a path to a user mesh (OBJ/PLY/USD) fitted the same way
 gender: male
+camera:               # framing of the front/back cameras (root frame offset of the target, fov)
+  target_offset: [0.0, 0.0, 0.2]
+  fov_deg: 25.0
+  distance: 2.6

@@ -234,7 +234,16 @@ class Generator:
 
     def render_frame(self, garment_w, body_w, body_faces, root, rng) -> dict | None:
         r = self.cfg.render
-        cameras = render_lib.sample_views(rng, root, yaw_deg=r.yaw_deg, pitch_deg=r.pitch_deg)
+        cam = self.cfg.garment.camera
+        cameras = render_lib.sample_views(
+            rng,
+            root,
+            yaw_deg=r.yaw_deg,
+            pitch_deg=r.pitch_deg,
+            distance=cam.distance,
+            fov_deg=cam.fov_deg,
+            target_offset=tuple(cam.target_offset),
+        )
         light = render_lib.sample_light(rng)
         color = render_lib.sample_color(rng)
         rgb, mask = render_lib.render_views(
@@ -248,6 +257,7 @@ class Generator:
             resolution=r.resolution,
             spp=r.spp,
             variant=r.variant,
+            seed=int(rng.integers(2**31)),
         )
         if (mask.reshape(len(mask), -1).mean(1) < MIN_MASK_FRACTION).any():
             return None
