@@ -355,7 +355,7 @@ class DatasetWriter:
         n, nb, views = len(self.template["vertices"]), len(self.template["body_vertices"]), len(self.views)
         dims = {"V": views, "n": n, "nb": nb}
         size = None
-        for name, (dtype, trailing) in ARRAY_SPEC.items():
+        for name, (_, trailing) in ARRAY_SPEC.items():
             if name not in arrays:
                 raise DatasetError(f"shard {shard_id}: array {name!r} missing")
             arr = np.asarray(arrays[name])

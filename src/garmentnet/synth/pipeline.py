@@ -19,6 +19,8 @@ import numpy as np
 from garmentnet.data.format import DatasetWriter
 from garmentnet.data.preprocess import crop_resize
 from garmentnet.geometry.proximity import closest_vertices
+from garmentnet.geometry.transforms import apply_transform as apply
+from garmentnet.geometry.transforms import rigid_fit
 from garmentnet.synth import body as body_lib
 from garmentnet.synth import motion as motion_lib
 from garmentnet.synth import render as render_lib
@@ -42,22 +44,6 @@ class SequencePlan:
     @property
     def shard_id(self) -> str:
         return f"b{self.body_id:02d}_m{self.motion_id:02d}_f{self.start:05d}"
-
-
-def rigid_fit(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """4x4 rigid transform (Kabsch) taking points ``src (n,3)`` onto ``dst (n,3)``."""
-    cs, cd = src.mean(0), dst.mean(0)
-    u, _, vt = np.linalg.svd((src - cs).T @ (dst - cd))
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    out = np.eye(4)
-    out[:3, :3], out[:3, 3] = rot, cd - rot @ cs
-    return out
-
-
-def apply(transform: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Apply a 4x4 transform (or a (T,4,4) stack) to points (..., n, 3)."""
-    return (points @ np.swapaxes(transform[..., :3, :3], -1, -2)) + transform[..., None, :3, 3]
 
 
 def rest_root(body: body_lib.Body, motion: motion_lib.Motion) -> np.ndarray:
