@@ -63,19 +63,19 @@ def check_overrides(config_name: str, argv: list[str] | None = None) -> None:
         parsed = OverridesParser.create().parse_overrides(args)
     except Exception as err:  # Hydra's OverrideParseException carries a multi-line message
         _die(f"command line: cannot parse overrides ({str(err).splitlines()[0]})")
+    conf_dir = Path(__file__).resolve().parents[2] / "conf"
     plain = []
     for override, text in zip(parsed, args, strict=True):
         key = override.get_key_element()
         if key.startswith("hydra") or override.key_or_group.startswith("hydra"):
             continue
         if override.is_sweep_override():
-            first = next(iter(override.sweep_string_iterator()), None)
+            first = _first_sweep_value(override, conf_dir)
             if first is None:
                 continue
             plain.append(f"{key}={first}")
         else:
             plain.append(text)
-    conf_dir = Path(__file__).resolve().parents[2] / "conf"
     GlobalHydra.instance().clear()
     try:
         with initialize_config_dir(config_dir=str(conf_dir), version_base="1.3"):
@@ -87,6 +87,22 @@ def check_overrides(config_name: str, argv: list[str] | None = None) -> None:
         _die(f"config: {head} {detail}" if detail not in head else f"config: {head}")
     finally:
         GlobalHydra.instance().clear()
+
+
+def _first_sweep_value(override, conf_dir) -> str | None:
+    """The first value a sweep would take; ``glob(...)`` is expanded against the group's files
+    (Hydra expands it with its config loader, which a plain compose does not have)."""
+    from hydra.core.override_parser.types import Glob
+
+    value = override.value()
+    if isinstance(value, Glob):
+        group = conf_dir / override.key_or_group
+        options = sorted(p.stem for p in group.glob("*.yaml")) if group.is_dir() else []
+        matched = value.filter(options)
+        if not matched:
+            _die(f"config: {override.input_line}: no option of group {override.key_or_group!r} matches")
+        return matched[0]
+    return next(iter(override.sweep_string_iterator()), None)
 
 
 def _die(message: str) -> None:

@@ -16,13 +16,16 @@ EPS = 1e-12
 
 
 def safe_normalize(x: torch.Tensor, *, eps: float = EPS) -> torch.Tensor:
-    """``x / |x|`` along the last dim; zero vectors stay zero with a finite gradient.
+    """``x / |x|`` along the last dim; vectors shorter than ``eps`` become zero.
 
-    ``sqrt(|x|² + eps²)`` rather than ``max(|x|, eps)``: the gradient of ``|x|`` is 0/0 at
-    the origin, while this form is smooth everywhere and equals ``|x|`` to float precision
-    for any real face (|x| ≫ 1e-12).
+    The gradient of ``x / |x|`` is unbounded at the origin (and 0/0 for autograd), so a
+    degenerate vector gets a zero output and a zero gradient instead: the square root only
+    ever sees a positive argument, which keeps the backward pass free of NaN.
     """
-    return x * torch.rsqrt((x * x).sum(-1, keepdim=True) + eps * eps)
+    sq = (x * x).sum(-1, keepdim=True)
+    ok = sq > eps * eps
+    inv = torch.rsqrt(torch.where(ok, sq, torch.ones_like(sq)))
+    return torch.where(ok, x * inv, torch.zeros_like(x))
 
 
 def _check(v: torch.Tensor, faces: torch.Tensor, name: str) -> tuple[torch.Tensor, bool]:

@@ -1,0 +1,7 @@
+# @package _global_
+# Table 1 (T-shirt): GfB-MSE+normals, full space, frontal view
+defaults:
+  - override /representation: gfb
+  - override /loss: normals
+
+experiment_name: t1_gfb_full_normals

@@ -1,0 +1,3 @@
+# The masked RGB crop.
+name: rgb
+channels: 3

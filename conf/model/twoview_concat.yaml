@@ -1,0 +1,5 @@
+# Late fusion with the views concatenated along channels after the last conv layer ("viewConcat").
+defaults:
+  - twoview
+  - _self_
+pooling: concat

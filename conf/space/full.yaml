@@ -1,0 +1,3 @@
+# Regress all 3n (normalized) offset coordinates.
+name: full
+n_components: 0

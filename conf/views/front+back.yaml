@@ -1,0 +1,3 @@
+# Both views (the two-view models fuse them; see model/twoview*.yaml).
+name: front+back
+num: 2

@@ -1,0 +1,2 @@
+name: front
+num: 1

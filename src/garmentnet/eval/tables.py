@@ -1,0 +1,202 @@
+"""Result rows -> ``results.csv`` and ``results.md`` laid out like DeepGarment's Tables 1 and 2.
+
+One row per evaluated checkpoint, with exactly :data:`COLUMNS`. :func:`row_label` names a row the
+way the paper does ("GfG-MSE+normals viewMaxPool two views"); :func:`markdown` puts the rows of
+the T-shirt into Table 1 and those of the dress into Table 2 in the paper's order (a paper row
+without a result shows "—"), followed by any further rows (baselines, other heads).
+MSE is in mm², NCS is the mean cosine similarity of face normals; both mean ± std over the
+evaluated split.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import uuid
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+__all__ = [
+    "COLUMNS",
+    "PAPER_ROWS",
+    "TABLES",
+    "loss_name",
+    "markdown",
+    "model_name",
+    "row_label",
+    "write_csv",
+    "write_markdown",
+    "write_text_atomic",
+]
+
+COLUMNS = (
+    "experiment", "garment", "representation", "space", "model", "head", "views", "input",
+    "loss", "mse_mean", "mse_std", "ncs_mean", "ncs_std", "n_test", "params", "size_mb",
+    "ms_per_image",
+)  # fmt: skip
+
+TABLES = {"tshirt": "Table 1 (T-shirt)", "dress": "Table 2 (Dress)"}
+
+PAPER_ROWS = {
+    "tshirt": [
+        "GfG-PCA frontal",
+        "GfG-MSE full frontal",
+        "GfG-MSE full frontal silhouettes",
+        "GfG-MSE+normals full frontal",
+        "GfG-MSE+normalsExp full frontal",
+        "GfG-MSE+normals viewMaxPool two views",
+        "GfB-MSE full frontal",
+        "GfB-MSE+normals full frontal",
+    ],
+    "dress": [
+        "GfG-MSE full frontal",
+        "GfG-MSE full frontal silhouettes",
+        "GfG-MSE+normals full frontal",
+        "GfG-MSE+normals viewConcat two views",
+    ],
+}
+
+
+def model_name(model_cfg: Mapping) -> str:
+    """``squeezenet`` | ``late_fusion_max`` | ``late_fusion_concat`` | ``channel_concat``."""
+    target = str(model_cfg.get("_target_", "")).rsplit(".", 1)[-1]
+    if target == "LateFusionRegressor":
+        return f"late_fusion_{model_cfg.get('pooling', 'max')}"
+    if target == "ChannelConcatRegressor":
+        return "channel_concat"
+    if target == "SqueezeNetRegressor":
+        return "squeezenet"
+    return target or "unknown"
+
+
+def loss_name(loss_cfg: Mapping) -> str:
+    """``mse`` | ``mse+normals`` | ``mse+normals_exp`` | ``pca`` (+ further terms by name)."""
+    parts = []
+    for name, term in (loss_cfg.get("terms") or {}).items():
+        target = str((term.get("module") or {}).get("_target_", "")).rsplit(".", 1)[-1]
+        if target == "VertexMSE":
+            parts.append("mse")
+        elif target == "WeightedPCAL1":
+            parts.append("pca")
+        elif target == "NormalTerm":
+            exponent = int((term.get("module") or {}).get("exponent", 1))
+            parts.append("normals" if exponent == 1 else "normals_exp")
+        else:
+            parts.append(str(name))
+    return "+".join(parts) or "unknown"
+
+
+def row_label(row: Mapping) -> str:
+    """The paper's name for a row, e.g. ``GfG-MSE+normals viewMaxPool two views``."""
+    rep = {"gfg": "GfG", "gfb": "GfB"}.get(
+        str(row.get("representation")), str(row.get("representation"))
+    )
+    loss = str(row.get("loss", ""))
+    terms = loss.split("+")
+    head = "PCA" if row.get("space") == "pca" or "pca" in terms else "MSE"
+    if "normals" in terms:
+        head += "+normals"
+    if "normals_exp" in terms:
+        head += "+normalsExp"
+    two = str(row.get("views")) == "front+back"
+    if two:
+        fusion = {
+            "late_fusion_max": "viewMaxPool",
+            "late_fusion_concat": "viewConcat",
+            "channel_concat": "channelConcat",
+        }.get(str(row.get("model")), str(row.get("model")))
+        where = f"{fusion} two views"
+    else:
+        where = "frontal" if row.get("space") == "pca" else "full frontal"
+        if str(row.get("views")) == "back":
+            where = where.replace("frontal", "back view")
+    if row.get("input") == "silhouette":
+        where += " silhouettes"
+    return f"{rep}-{head} {where}"
+
+
+def _fmt(mean, std, digits: int) -> str:
+    try:
+        return f"{float(mean):.{digits}f} ± {float(std):.{digits}f}"
+    except (TypeError, ValueError):
+        return "—"
+
+
+def _num(x, spec: str) -> str:
+    try:
+        return format(float(x), spec)
+    except (TypeError, ValueError):
+        return "—"
+
+
+def markdown(rows: Iterable[Mapping], *, title: str = "garmentnet results") -> str:
+    """Tables 1 and 2 (paper row order) plus any other rows, as markdown."""
+    rows = list(rows)
+    out = [
+        f"# {title}",
+        "",
+        "Vertex MSE in mm² and NCS (cosine similarity of face normals), mean ± std over the test split.",
+        "",
+    ]
+    header = "| | experiment | head | MSE (mm²) | NCS | n_test | params | size (MB) | ms/image |"
+    rule = "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+
+    def line(label: str, r: Mapping | None) -> str:
+        if r is None:
+            return f"| {label} | — | — | — | — | — | — | — | — |"
+        return (
+            f"| {label} | {r.get('experiment', '')} | {r.get('head', '')} | {_fmt(r['mse_mean'], r['mse_std'], 1)} | "
+            f"{_fmt(r['ncs_mean'], r['ncs_std'], 4)} | {r.get('n_test', '')} | {_num(r.get('params'), ',.0f')} | "
+            f"{_num(r.get('size_mb'), '.1f')} | {_num(r.get('ms_per_image'), '.2f')} |"
+        )
+
+    used: set[int] = set()
+    garments = list(PAPER_ROWS) + sorted({str(r.get("garment")) for r in rows} - set(PAPER_ROWS))
+    for garment in garments:
+        mine = [(i, r) for i, r in enumerate(rows) if str(r.get("garment")) == garment]
+        if not mine and garment not in PAPER_ROWS:
+            continue
+        out += [f"## {TABLES.get(garment, f'Other garment: {garment}')}", "", header, rule]
+        for label in PAPER_ROWS.get(garment, []):
+            hits = [(i, r) for i, r in mine if row_label(r) == label and i not in used]
+            # the paper's models use the flatten head: prefer it for the paper row
+            hits.sort(key=lambda ir: (ir[1].get("head") != "flatten", ir[0]))
+            if hits:
+                used.add(hits[0][0])
+                out.append(line(label, hits[0][1]))
+            else:
+                out.append(line(label, None))
+        extra = [(i, r) for i, r in mine if i not in used]
+        if extra:
+            if PAPER_ROWS.get(garment):
+                out.append("| *not in the paper / further runs* | | | | | | | | |")
+            for i, r in extra:
+                used.add(i)
+                out.append(line(row_label(r), r))
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    return path
+
+
+def write_csv(rows: Iterable[Mapping], path: str | os.PathLike) -> Path:
+    buf = io.StringIO()
+    writer = csv.DictWriter(
+        buf, fieldnames=list(COLUMNS), extrasaction="ignore", lineterminator="\n"
+    )
+    writer.writeheader()
+    for r in rows:
+        writer.writerow({k: r.get(k, "") for k in COLUMNS})
+    return write_text_atomic(path, buf.getvalue())
+
+
+def write_markdown(rows: Iterable[Mapping], path: str | os.PathLike, **kwargs) -> Path:
+    return write_text_atomic(path, markdown(rows, **kwargs))

@@ -1,0 +1,223 @@
+"""evaluate(cfg): checkpoints -> per-sample vertex MSE (mm²) and NCS -> results.csv / results.md.
+
+For each checkpoint matched by ``ckpt_glob`` (one path or a glob; ``**`` recurses): load it
+(``weights_only=True``), open its dataset (``data_root`` or the checkpoint's own
+``data.root``), refuse a template that differs, rebuild the checkpoint's split and evaluate the
+requested split (the test split by default). Outputs, each written under a temporary name and
+renamed: ``results.csv`` (exactly :data:`garmentnet.eval.tables.COLUMNS`), ``results.md``
+(Tables 1 and 2), ``results.json`` (rows plus checkpoint paths), and per checkpoint a heat map
+of the mean per-vertex squared error on the template (``per_vertex_error_<NN>_<experiment>.png``).
+The parameter counts of each checkpoint's model, and of the same model with either head, are
+printed (the size check of the flatten head: ≈ 660 MB full space, ≈ 42 MB PCA).
+"""
+
+from __future__ import annotations
+
+import glob as globlib
+import json
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig
+
+log = logging.getLogger(__name__)
+
+__all__ = ["evaluate", "evaluate_checkpoint", "expand_checkpoints", "head_sizes"]
+
+
+def expand_checkpoints(pattern: str) -> list[Path]:
+    """One path or a glob -> sorted checkpoint paths; a :class:`CheckpointError` if none."""
+    from garmentnet.checkpoint import CheckpointError
+
+    pattern = str(Path(str(pattern)).expanduser())
+    if not globlib.has_magic(pattern):
+        path = Path(pattern)
+        if not path.is_file():
+            raise CheckpointError(f"{path}: no such checkpoint file")
+        return [path]
+    paths = sorted(Path(p) for p in globlib.glob(pattern, recursive=True) if Path(p).is_file())
+    if not paths:
+        raise CheckpointError(f"{pattern}: no checkpoint matches")
+    return paths
+
+
+def head_sizes(module) -> dict[str, tuple[int, float]]:
+    """Parameter count and fp32 MB of the module's network with each head (built on ``meta``)."""
+    from hydra.utils import instantiate
+
+    from garmentnet.models import HEADS, count_parameters, size_mb
+
+    out = {}
+    for head in HEADS:
+        cfg = dict(module.hparams.model)
+        cfg["head"] = head
+        with torch.device("meta"):
+            net = instantiate(cfg, out_dim=module.out_dim, _convert_="all")
+        out[head] = (count_parameters(net), size_mb(net))
+    return out
+
+
+@torch.inference_mode()
+def _time_batch1(module, images: torch.Tensor, anchor: torch.Tensor, runs: int) -> float:
+    x, a = images[:1], anchor[:1]
+    for _ in range(3):
+        module.predict_vertices(x, a)
+    times = []
+    for _ in range(max(1, runs)):
+        t = time.perf_counter()
+        module.predict_vertices(x, a)
+        if x.is_cuda:
+            torch.cuda.synchronize()
+        times.append(time.perf_counter() - t)
+    return float(np.median(times) * 1000.0)
+
+
+def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, dict]:
+    """One result row, the mean per-vertex squared error (n,) in mm², and the template."""
+    from torch.utils.data import DataLoader
+
+    from garmentnet.checkpoint import check_template, load
+    from garmentnet.data.datamodule import split_indices
+    from garmentnet.data.dataset import GarmentDataset, sample_nbytes
+    from garmentnet.data.format import open_dataset
+    from garmentnet.eval.tables import loss_name, model_name
+    from garmentnet.metrics import ncs, vertex_mse_mm2
+    from garmentnet.models import count_parameters, size_mb
+
+    device = torch.device(cfg.get("device", "cpu"))
+    module = load(path, map_location="cpu").to(device)
+    h = module.hparams
+    conf = h.config or {}
+    data = conf.get("data", {})
+    root = cfg.get("data_root") or data.get("root")
+    if not root:
+        from garmentnet.checkpoint import CheckpointError
+
+        raise CheckpointError(f"{path}: records no dataset root; pass data_root=DIR")
+    ds = open_dataset(root)
+    check_template(module, ds.template, where=root)
+    splits = split_indices(
+        ds,
+        split=data.get("split", "random"),
+        test_fraction=float(data.get("test_fraction", 0.1)),
+        val=data.get("val", "holdout"),
+        val_fraction=float(data.get("val_fraction", 0.1)),
+        seed=int(data.get("seed", conf.get("seed", 0))),
+    )
+    which = str(cfg.get("split", "test"))
+    if which not in splits:
+        from garmentnet.cli import UserError
+
+        raise UserError(f"split={which}: must be one of {sorted(splits)}")
+    idx = splits[which]
+    if cfg.get("limit"):
+        idx = idx[: int(cfg.limit)]
+    in_memory = len(idx) * sample_nbytes(ds, int(h.num_views), h.representation) < 2e9
+    dataset = GarmentDataset(
+        ds, idx, representation=h.representation, input=h.input, views=h.views, in_memory=in_memory
+    )
+    loader = DataLoader(dataset, batch_size=int(cfg.get("batch_size", 32)), shuffle=False)
+    faces = module.template_faces
+    mse, cos, sq_sum = [], [], torch.zeros(h.num_vertices, dtype=torch.float64)
+    first = None
+    with torch.inference_mode():
+        for batch in loader:
+            images = batch["images"].to(device)
+            anchor = batch["anchor"].to(device)
+            gt = batch["vertices"].to(device)
+            if first is None:
+                first = (images, anchor)
+            pred = module.predict_vertices(images, anchor)
+            mse.append(vertex_mse_mm2(pred, gt).cpu())
+            cos.append(ncs(pred, gt, faces).cpu())
+            sq_sum += ((pred - gt).square().sum(-1) * 1e6).sum(0).double().cpu()
+    mse_t, ncs_t = torch.cat(mse).double(), torch.cat(cos).double()
+    ms = _time_batch1(module, *first, int(cfg.get("timing_runs", 20)))
+    std = lambda t: float(t.std(unbiased=False)) if len(t) > 1 else 0.0
+    row = {
+        "experiment": conf.get("experiment_name") or Path(path).parent.parent.name,
+        "garment": h.garment,
+        "representation": h.representation,
+        "space": h.space,
+        "model": model_name(h.model),
+        "head": h.model.get("head", ""),
+        "views": h.views,
+        "input": h.input,
+        "loss": loss_name(h.loss),
+        "mse_mean": float(mse_t.mean()),
+        "mse_std": std(mse_t),
+        "ncs_mean": float(ncs_t.mean()),
+        "ncs_std": std(ncs_t),
+        "n_test": len(idx),
+        "params": count_parameters(module.net),
+        "size_mb": round(size_mb(module.net), 3),
+        "ms_per_image": round(ms, 3),
+    }
+    template = {"vertices": ds.template["vertices"], "faces": ds.template["faces"]}
+    return row, (sq_sum / max(len(idx), 1)).numpy(), {"module": module, **template}
+
+
+def evaluate(cfg: DictConfig) -> dict:
+    from omegaconf import OmegaConf
+
+    from garmentnet.eval.figures import per_vertex_error_figure, save_figure
+    from garmentnet.eval.tables import markdown, row_label, write_csv, write_text_atomic
+
+    if OmegaConf.is_missing(cfg, "ckpt_glob") or not cfg.ckpt_glob:
+        from garmentnet.cli import UserError
+
+        raise UserError(
+            "ckpt_glob: missing; pass ckpt_glob=CHECKPOINT or ckpt_glob='logs/**/best.ckpt'"
+        )
+    paths = expand_checkpoints(cfg.ckpt_glob)
+    out_dir = Path(cfg.get("out_dir") or cfg.paths.output_dir).expanduser()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows, extras = [], []
+    for i, path in enumerate(paths):
+        started = time.perf_counter()
+        row, per_vertex, info = evaluate_checkpoint(path, cfg)
+        sizes = head_sizes(info["module"])
+        sizes_txt = ", ".join(f"{k} head {n:,} ({mb:.1f} MB)" for k, (n, mb) in sizes.items())
+        print(
+            f"{path}: {row['experiment']} [{row_label(row)}] {row['model']}/{row['head']}: "
+            f"{row['params']:,} parameters ({row['size_mb']:.1f} MB); this model with {sizes_txt}; "
+            f"MSE {row['mse_mean']:.2f} ± {row['mse_std']:.2f} mm², NCS {row['ncs_mean']:.4f} ± {row['ncs_std']:.4f} "
+            f"on {row['n_test']} samples, {row['ms_per_image']:.2f} ms/image",
+            flush=True,
+        )
+        figure = None
+        if cfg.get("figures", True):
+            name = "".join(c if c.isalnum() or c in "-_" else "_" for c in str(row["experiment"]))
+            figure = out_dir / f"per_vertex_error_{i:02d}_{name}.png"
+            fig = per_vertex_error_figure(
+                info["vertices"], info["faces"], per_vertex,
+                title=f"{row['experiment']}: {row_label(row)} — mean per-vertex squared error (mm²)",
+            )  # fmt: skip
+            save_figure(fig, figure)
+        rows.append(row)
+        extras.append(
+            {
+                **row,
+                "label": row_label(row),
+                "checkpoint": str(path),
+                "figure": str(figure) if figure else None,
+                "head_sizes": {k: {"params": n, "size_mb": mb} for k, (n, mb) in sizes.items()},
+                "seconds": time.perf_counter() - started,
+            }
+        )
+    csv_path = write_csv(rows, out_dir / "results.csv")
+    md_path = write_text_atomic(out_dir / "results.md", markdown(rows))
+    json_path = write_text_atomic(
+        out_dir / "results.json", json.dumps(extras, indent=2, default=str)
+    )
+    print(f"results: {csv_path} {md_path}", flush=True)
+    return {
+        "rows": rows,
+        "csv": str(csv_path),
+        "md": str(md_path),
+        "json": str(json_path),
+        "out_dir": str(out_dir),
+    }

@@ -1,0 +1,82 @@
+"""gfg / gfb offsets and their inverse; the target normalizer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from garmentnet.data.format import open_dataset
+from garmentnet.data.representation import Normalizer, anchors, from_offsets, to_offsets
+
+
+@pytest.fixture(scope="module")
+def sample(tiny_dataset):
+    ds = open_dataset(tiny_dataset)
+    idx = np.arange(min(4, len(ds)))
+    return {
+        "template": ds.template["vertices"],
+        "garment": ds.arrays["garment"].take(idx),
+        "body": ds.arrays["body_vertices"].take(idx),
+        "closest": ds.arrays["body_closest"].take(idx),
+    }
+
+
+def test_gfg_round_trip(sample):
+    a = anchors("gfg", template_vertices=sample["template"])
+    off = to_offsets(sample["garment"], a)
+    assert off.shape == sample["garment"].shape
+    np.testing.assert_allclose(from_offsets(off, a), sample["garment"], atol=1e-6)
+    np.testing.assert_allclose(off[0], sample["garment"][0] - sample["template"], atol=1e-7)
+
+
+def test_gfb_anchor_is_the_closest_body_vertex(sample):
+    a = anchors("gfb", body_vertices=sample["body"], body_closest=sample["closest"])
+    b, n = sample["closest"].shape
+    assert a.shape == (b, n, 3)
+    i, j = 1 % b, n // 2
+    np.testing.assert_array_equal(a[i, j], sample["body"][i, sample["closest"][i, j]])
+    off = to_offsets(sample["garment"], a)
+    np.testing.assert_allclose(from_offsets(off, a), sample["garment"], atol=1e-6)
+    # torch in, torch out, same values; unbatched too
+    at = anchors(
+        "gfb",
+        body_vertices=torch.from_numpy(sample["body"]),
+        body_closest=torch.from_numpy(sample["closest"]),
+    )
+    np.testing.assert_array_equal(at.numpy(), a)
+    np.testing.assert_array_equal(
+        anchors("gfb", body_vertices=sample["body"][0], body_closest=sample["closest"][0]), a[0]
+    )
+    # gfb offsets are short: the garment sits on the body
+    assert np.linalg.norm(off, axis=-1).mean() < 0.3
+
+
+def test_unknown_representation():
+    with pytest.raises(ValueError, match="representation"):
+        anchors("gfx", template_vertices=np.zeros((3, 3)))
+
+
+@pytest.mark.parametrize("mode", ["axis", "coordinate", "none"])
+def test_normalizer(mode):
+    rng = np.random.default_rng(0)
+    n = 50
+    scale = np.array([0.01, 0.02, 0.05])
+    x = (rng.normal(size=(200, n, 3)) * scale + 0.1).astype(np.float32)
+    norm = Normalizer(n, mode).fit([x[:120], x[120:]])  # blocks
+    z = norm.normalize(torch.from_numpy(x))
+    assert z.shape == (200, 3 * n)
+    assert abs(float(z.mean())) < 1e-4
+    if mode != "none":
+        per_axis = z.reshape(200, n, 3).std(dim=(0, 1), unbiased=False)
+        torch.testing.assert_close(per_axis, torch.ones(3), atol=0.02, rtol=0)
+    else:
+        torch.testing.assert_close(norm.std, torch.ones(3 * n))
+    if mode == "axis":  # one std per axis, shared by every vertex
+        assert torch.allclose(norm.std.reshape(n, 3), norm.std.reshape(n, 3)[:1].expand(n, 3))
+    back = norm.denormalize(z)
+    torch.testing.assert_close(back, torch.from_numpy(x), atol=1e-6, rtol=1e-5)
+    # buffers travel in a state dict
+    other = Normalizer(n, mode)
+    other.load_state_dict(norm.state_dict())
+    torch.testing.assert_close(other.normalize(torch.from_numpy(x)), z)

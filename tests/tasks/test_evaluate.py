@@ -1,0 +1,159 @@
+"""evaluate.py: a Table 1 sweep -> results.md; bad input -> one line, exit 1, no traceback."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+FAST = [
+    "model.head=pooled", "data.batch_size=4", "data.eval_batch_size=4", "trainer.max_epochs=1",
+    "trainer.limit_train_batches=2", "trainer.limit_val_batches=1", "trainer.num_sanity_val_steps=0",
+    "trainer.enable_progress_bar=false", "trainer.enable_model_summary=false", "~logger",
+    "media_every_n_epochs=0",
+]  # fmt: skip
+
+
+def run(script: str, args: list[str], cwd: Path, timeout: int = 900) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    return subprocess.run([sys.executable, str(REPO / script), *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=timeout)  # fmt: skip
+
+
+def one_line_error(proc: subprocess.CompletedProcess, *needles: str) -> str:
+    assert proc.returncode != 0, proc.stdout[-2000:]
+    err = proc.stderr.strip()
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout
+    assert len(err.splitlines()) == 1, err
+    for needle in needles:
+        assert needle in err, err
+    return err
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tiny_dataset, tmp_path_factory) -> Path:
+    """A checkpoint trained in-process for two steps."""
+    from hydra import compose, initialize_config_dir
+
+    from garmentnet.tasks.train import train
+
+    tmp = tmp_path_factory.mktemp("eval_ckpt")
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        cfg = compose(
+            "train",
+            overrides=[
+                f"paths.root_dir={tmp}",
+                f"paths.output_dir={tmp / 'run'}",
+                f"data.root={tiny_dataset}",
+                *FAST,
+            ],
+        )
+    return Path(train(cfg)["best_ckpt"])
+
+
+@pytest.mark.slow
+def test_table1_sweep_then_evaluate(tiny_dataset, tmp_path):
+    sweep = tmp_path / "multirun"
+    proc = run("train.py", ["-m", "experiment=glob(t1_*)", f"data.root={tiny_dataset}", f"hydra.sweep.dir={sweep}",
+                            f"paths.root_dir={tmp_path}", "callbacks.model_checkpoint.save_weights_only=true",
+                            *FAST], tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    best = sorted(sweep.glob("*/checkpoints/best.ckpt"))
+    assert len(best) == 9  # the eight Table 1 rows + the channel-concat baseline
+    out = tmp_path / "eval"
+    proc = run(
+        "evaluate.py",
+        [f"ckpt_glob={sweep}/**/best.ckpt", f"out_dir={out}", "timing_runs=2"],
+        tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (
+        "flatten head" in proc.stdout and "pooled head" in proc.stdout
+    )  # both heads' sizes printed
+    from garmentnet.eval.tables import COLUMNS, PAPER_ROWS
+
+    md = (out / "results.md").read_text()
+    lines = md.splitlines()
+    for label in PAPER_ROWS["tshirt"]:
+        hit = [ln for ln in lines if ln.startswith(f"| {label} |")]
+        assert hit and "| — |" not in hit[0], (label, md)
+    with open(out / "results.csv") as f:
+        reader = csv.DictReader(f)
+        assert tuple(reader.fieldnames) == COLUMNS
+        rows = list(reader)
+    assert len(rows) == 9 and all(np.isfinite(float(r["mse_mean"])) for r in rows)
+    assert len(list(out.glob("per_vertex_error_*.png"))) == 9
+    assert {r["experiment"] for r in json.loads((out / "results.json").read_text())} >= {
+        "t1_gfg_pca",
+        "t1_gfb_full_normals",
+    }
+
+
+def test_evaluate_one_checkpoint_into_run_dir(checkpoint, tmp_path):
+    proc = run(
+        "evaluate.py",
+        [f"ckpt_glob={checkpoint}", f"hydra.run.dir={tmp_path / 'evalrun'}", "timing_runs=1"],
+        tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tmp_path / "evalrun" / "results.csv").is_file() and (
+        tmp_path / "evalrun" / "results.md"
+    ).is_file()
+    assert list((tmp_path / "evalrun").glob("per_vertex_error_00_*.png"))
+
+
+def test_bad_input_missing_dataset(tmp_path):
+    one_line_error(
+        run("train.py", [f"data.root={tmp_path / 'nowhere'}", *FAST], tmp_path),
+        "nowhere",
+        "does not exist",
+    )
+
+
+def test_bad_input_other_format_version(tiny_dataset, tmp_path):
+    root = tmp_path / "v2"
+    shutil.copytree(tiny_dataset, root)
+    manifest = json.loads((root / "manifest.json").read_text())
+    manifest["format_version"] = 99
+    (root / "manifest.json").write_text(json.dumps(manifest))
+    one_line_error(run("train.py", [f"data.root={root}", *FAST], tmp_path), "format version")
+
+
+def test_bad_input_template_mismatch(checkpoint, tiny_dataset, tmp_path):
+    root = tmp_path / "other_topology"
+    shutil.copytree(tiny_dataset, root)
+    with np.load(root / "template.npz") as npz:
+        template = {k: npz[k] for k in npz.files}
+    template["faces"] = template["faces"][:, [0, 2, 1]]
+    np.savez(root / "template.npz", **template)
+    one_line_error(
+        run(
+            "evaluate.py",
+            [f"ckpt_glob={checkpoint}", f"data_root={root}", f"out_dir={tmp_path / 'e'}"],
+            tmp_path,
+        ),
+        "trained on template",
+    )
+
+
+def test_bad_input_truncated_checkpoint(checkpoint, tmp_path):
+    bad = tmp_path / "truncated.ckpt"
+    bad.write_bytes(checkpoint.read_bytes()[:1000])
+    one_line_error(
+        run("evaluate.py", [f"ckpt_glob={bad}", f"out_dir={tmp_path / 'e'}"], tmp_path),
+        "truncated.ckpt",
+        "truncated",
+    )
+
+
+def test_bad_input_unknown_config_key(tmp_path):
+    one_line_error(run("train.py", ["no_such_key=1"], tmp_path), "no_such_key")
+    one_line_error(run("evaluate.py", ["ckpt_glob=x", "model.head=flatten"], tmp_path), "model")
