@@ -3,7 +3,6 @@ SHELL := /bin/bash
 PY := .venv/bin/python
 PIP := .venv/bin/pip
 STAMP := .venv/.stamp-install
-DEMO_DIR ?= demo
 
 .PHONY: install system-deps test test-fast lint format demo bench clean
 
@@ -43,7 +42,12 @@ format: install
 
 # generate a small dataset if none exists, train, evaluate, print where the results are
 demo: install
-	$(PY) -m garmentnet.tasks.demo out_dir=$(DEMO_DIR)
+	@test -f datasets/tshirt-demo/manifest.json || $(PY) generate.py garment=tshirt size=demo
+	$(PY) train.py experiment=demo hydra.run.dir=logs/demo/train
+	$(PY) evaluate.py ckpt_glob='logs/demo/train/checkpoints/best.ckpt' out_dir=logs/demo/eval
+	@echo "dataset:  datasets/tshirt-demo (contact sheet: datasets/tshirt-demo/contact_sheet.png)"
+	@echo "training: logs/demo/train (tensorboard --logdir logs/demo/train)"
+	@echo "results:  logs/demo/eval/results.csv, logs/demo/eval/results.md"
 
 bench: install
 	$(PY) bench/run_all.py
