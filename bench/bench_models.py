@@ -98,6 +98,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="few steps (smoke run)")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--only", default="", help="run the cases whose name contains this")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results/models.json")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
@@ -106,6 +107,8 @@ def main() -> None:
     load_before = os.getloadavg()
     results = []
     for name, head, out_dim, fused in CASES:
+        if args.only not in name:
+            continue
         model = SqueezeNetRegressor(out_dim, head=head)
         big = head == "flatten" and out_dim > N_PCA
         train_steps = (2 if args.quick else 4) if big else (3 if args.quick else 12)
