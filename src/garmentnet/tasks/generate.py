@@ -49,7 +49,9 @@ def generate(cfg: DictConfig) -> Path:
             rng = np.random.default_rng([int(cfg.seed), plan.sequence])
             arrays, meta = gen.run_sequence(plan, rng)
             if arrays:
+                t_write = time.perf_counter()
                 writer.write_shard(plan.shard_id, arrays, meta)
+                meta["timings"]["write"] = time.perf_counter() - t_write
                 written += len(arrays["garment"])
             else:
                 log.warning("sequence %s: every frame rejected %s", plan.shard_id, meta["rejected"])
@@ -60,7 +62,14 @@ def generate(cfg: DictConfig) -> Path:
             bar.set_postfix(samples=written, samples_per_s=f"{written / elapsed:.2f}")
     manifest = None
     if cfg.finalize:
-        manifest = writer.finalize(generation_seconds=time.perf_counter() - started)
+        manifest = writer.finalize(
+            last_job={
+                "job": cfg.job,
+                "seconds": time.perf_counter() - started,
+                "samples_written": written,
+                "stage_seconds": stages,
+            }
+        )
         if cfg.contact_sheet:
             from garmentnet.synth.contact_sheet import contact_sheet
 
