@@ -1,0 +1,85 @@
+"""Seconds per 30-fps frame of the full-resolution T-shirt on an animated anny body (CPU/GPU).
+
+The settled template (cached by ``load_template``) on the reference male body walks: 6 lead-in
+frames from rest, then the built-in walk. Each configuration (solver, substeps, iterations) gets a
+warm-up run (kernel builds) and a timed run; quality is recorded next to speed (the fraction of
+vertices inside the body by the paper's Eq. 5 test, edge-length ratios to the template), since a
+fast solver that lets the shirt sink or stretch is no choice.
+
+Writes ``bench/results/simulate.json``. Usage:
+``python bench/bench_simulate.py [--frames N] [--configs vbd:5:5,style3d:5:5,style3d:2:5]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--frames", type=int, default=20, help="frames after the 6 lead-in frames")
+    ap.add_argument("--configs", default="vbd:5:5,style3d:5:5,style3d:2:5",
+                    help="solver:substeps:iterations, comma separated")
+    args = ap.parse_args()
+
+    import warp as wp
+
+    from garmentnet.geometry.proximity import inside_body
+    from garmentnet.synth.body import make_body, reference_phenotype
+    from garmentnet.synth.garment import load_template
+    from garmentnet.synth.motion import builtin_motion
+    from garmentnet.synth.simulate import default_device, simulate, unique_edges
+
+    lead_in = 6
+    body = make_body(reference_phenotype("male"))
+    t0 = time.perf_counter()
+    template = load_template("tshirt", body)
+    settle_s = time.perf_counter() - t0
+    motion = builtin_motion("walk", seconds=args.frames / 30 + 0.5)
+    frames = body.animate(motion, lead_in=lead_in).vertices[: lead_in + args.frames]
+    e = unique_edges(template.faces)
+    rest = np.linalg.norm(np.subtract(*template.vertices[e.T]), axis=1)
+    results = []
+    for config in args.configs.split(","):
+        solver, substeps, iterations = config.split(":")
+        kw = dict(solver=solver, substeps=int(substeps), iterations=int(iterations))
+        try:
+            warm = simulate(template, body.faces, frames[:3], **kw)  # warm-up: kernel builds
+            res = simulate(template, body.faces, frames, **kw)
+            v = res.vertices
+            ratio = [np.linalg.norm(np.subtract(*v[i][e.T]), axis=1) / rest for i in range(len(v))]
+            inside = [float(inside_body(v[i], frames[i], body.faces).mean()) for i in range(len(v))]
+            results.append(dict(
+                **kw, seconds_per_frame=res.seconds["per_frame"], build_seconds=warm.seconds["build"],
+                valid_frames=int(res.valid.sum()), frames=len(frames),
+                max_inside_fraction=max(inside[lead_in:]),
+                max_mean_edge_ratio=float(max(r.mean() for r in ratio)),
+                max_edge_ratio=float(max(r.max() for r in ratio)),
+                reasons=sorted({r for r in res.reasons if r}), seconds=res.seconds,
+            ))
+        except Exception as ex:  # record why a solver could not run instead of losing the others
+            results.append(dict(**kw, error=f"{type(ex).__name__}: {ex}"))
+        print(json.dumps(results[-1], default=float), flush=True)
+    out = dict(
+        benchmark="simulate", garment="tshirt", motion="walk", lead_in=lead_in,
+        vertices=int(len(template.vertices)), body_vertices=int(len(body.rest_vertices)),
+        device=default_device(), template_load_seconds=settle_s,
+        machine=dict(platform=platform.platform(), processor=platform.processor(),
+                     cpus=os.cpu_count(), python=platform.python_version(), warp=wp.__version__,
+                     load_average=os.getloadavg()),
+        results=results, timestamp=time.strftime("%Y-%m-%dT%H:%M:%S"),
+    )
+    path = Path(__file__).parent / "results" / "simulate.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=2, default=float))
+
+
+if __name__ == "__main__":
+    main()

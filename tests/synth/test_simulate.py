@@ -1,0 +1,51 @@
+"""Newton cloth on an animated anny body: a short lead-in from rest into a walk."""
+
+import numpy as np
+import pytest
+
+from garmentnet.geometry.proximity import inside_body
+from garmentnet.synth.garment import GarmentTemplate, load_template
+from garmentnet.synth.simulate import SimError, simulate, unique_edges
+
+LEAD_IN, MOTION = 6, 8
+
+
+@pytest.fixture(scope="module")
+def scene():
+    from garmentnet.synth.body import make_body, reference_phenotype
+    from garmentnet.synth.motion import builtin_motion
+
+    body = make_body(reference_phenotype("male"))
+    template = load_template("tshirt", body)  # cached after the first settle
+    seq = body.animate(builtin_motion("walk", seconds=0.5), lead_in=LEAD_IN)
+    return body, template, seq.vertices[: LEAD_IN + MOTION]
+
+
+@pytest.mark.slow
+def test_simulate_follows_body(scene):
+    body, template, frames = scene
+    res = simulate(template, body.faces, frames, substeps=5, iterations=5)
+    v = res.vertices
+    t = len(frames)
+    assert v.shape == (t, 6436, 3) and v.dtype == np.float32 and res.valid.shape == (t,)
+    assert np.isfinite(v).all()
+    e = unique_edges(template.faces)
+    rest = np.linalg.norm(np.subtract(*template.vertices[e.T]), axis=1).mean()
+    for i in range(t):
+        mean = np.linalg.norm(np.subtract(*v[i][e.T]), axis=1).mean()
+        assert abs(mean / rest - 1.0) < 0.10, (i, mean / rest)
+    for i in range(LEAD_IN, t):
+        inside = inside_body(v[i], frames[i], body.faces).mean()
+        assert inside < 0.01, (i, inside)
+    assert np.linalg.norm(v[-1] - v[0], axis=1).mean() > 0.005  # the garment moved
+    assert (np.abs(np.diff(v, axis=0)).max(axis=(1, 2)) > 0).all()  # every frame differs
+    assert res.valid.all(), res.reasons
+    assert res.seconds["per_frame"] > 0
+
+
+def test_simulate_rejects_bad_shapes():
+    t = GarmentTemplate("tri", np.eye(3), np.array([[0, 1, 2]]))
+    with pytest.raises(SimError, match="body_frames"):
+        simulate(t, np.array([[0, 1, 2]]), np.zeros((1, 3, 3)))
+    with pytest.raises(SimError, match="body_frames"):
+        simulate(t, np.array([[0, 1, 2]]), np.zeros((4, 3)))
