@@ -43,7 +43,14 @@ _CHUNK = 128  # frames skinned at once: bounds the float64 working memory (~40 M
 @functools.lru_cache(maxsize=1)
 def anny_model():
     """The process-wide anny model (rig ``cmu_mb``); building it is slow, so it is shared."""
+    from garmentnet.synth.warp_init import init_warp
+
+    init_warp()  # anny skins with a Warp kernel: initialise it quietly before anny does
+    import logging
+
     import anny
+
+    logging.getLogger("anny").setLevel(logging.WARNING)  # not a line per cache read
 
     model = anny.Anny(rig="cmu_mb")
     model.requires_grad_(False)

@@ -198,7 +198,8 @@ def load_template(name_or_path: str | Path, body, *, cache: bool = True,
     """
     bv, bf = _body_arrays(body)
     name, v, f = _source(name_or_path, body)
-    check_manifold(v, f, name)
+    # a user mesh is named by its path in errors, so the user sees which file is wrong
+    check_manifold(v, f, name if name in BUILTIN_TEMPLATES else str(name_or_path))
     if not hasattr(body, "rest_joints"):
         raise GarmentError(f"{name}: fitting needs a skinned body (garmentnet.synth.body.Body), "
                            "not a bare (vertices, faces) pair")

@@ -70,7 +70,9 @@ class SimResult:
 
 def default_device() -> str:
     """``cuda`` when Warp sees a GPU, else ``cpu``."""
-    import warp as wp
+    from garmentnet.synth.warp_init import init_warp
+
+    wp = init_warp()
 
     return "cuda" if wp.get_cuda_device_count() > 0 else "cpu"
 
@@ -110,8 +112,10 @@ class ClothSim:
         device: str | None = None,
         params: ClothParams | None = None,
     ):
+        from garmentnet.synth.warp_init import init_warp
+
+        wp = init_warp()
         import newton
-        import warp as wp
 
         rest = _check_array("rest_vertices", rest_vertices, (None, 3)).astype(np.float32)
         faces = _check_array("faces", faces, (None, 3)).astype(np.int32)
