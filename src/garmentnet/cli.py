@@ -21,6 +21,11 @@ def _user_error_types() -> tuple[type[BaseException], ...]:
         ("garmentnet.synth.body", "BodyError"),
         ("garmentnet.synth.render", "RenderError"),
         ("garmentnet.synth.simulate", "SimError"),
+        ("garmentnet.infer.image_io", "ImageInputError"),
+        ("garmentnet.segment", "SegmentationError"),
+        ("garmentnet.data.preprocess", "PreprocessError"),
+        ("garmentnet.geometry.interpenetration", "InterpenetrationError"),
+        ("garmentnet.geometry.proximity", "ProximityError"),
         ("garmentnet.checkpoint", "CheckpointError"),
     ):
         try:

@@ -1,0 +1,256 @@
+"""End-to-end latency of predict for one photo, per stage, on this machine's CPU.
+
+The stages are those ``predict.json`` reports: segmentation (GrabCut, segment=auto),
+preprocessing (crop_resize), network, mesh assembly, interpenetration and export (mesh + mask +
+network input + JSON), plus the preview, which is reported beside them. Each configuration is
+run ``--runs`` times in one process through the real task (``garmentnet.tasks.predict``, exactly
+what ``predict.py`` does, checkpoint loading included, excluded from the stages); the figures are
+medians over the runs after the first, with the first (cold) run recorded too.
+
+Configurations: a GfG checkpoint (pooled head) — the headline —, a GfB checkpoint dressing an
+anny body (interpenetration removal runs), and the network alone with the paper's flatten head
+(159 M parameters, untrained, in-process: its speed does not depend on the weights).
+
+    python bench/bench_predict.py [--dataset DIR] [--ckpt GFG.ckpt] [--gfb-ckpt GFB.ckpt]
+                                  [--image PHOTO.png] [--runs 7]     # -> bench/results/predict.json
+
+Without --dataset the tiny preset is generated (GARMENTNET_TEST_DATASET is used if set);
+without checkpoints they are trained for one step; without --image a 256 px photo of a dataset
+sample is rendered with Mitsuba (uniform backdrop). Targets (issue 4): network + mesh assembly
+<= 10 ms; the whole photo (the six stages) <= 1 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "src"))
+
+STAGES = ("segmentation", "preprocessing", "network", "mesh_assembly", "interpenetration", "export")
+TARGETS = {"network_plus_assembly_ms_max": 10.0, "photo_total_ms_max": 1000.0}
+TRAIN_FAST = [
+    "model.head=pooled", "data.batch_size=2", "data.eval_batch_size=2", "trainer.max_epochs=1",
+    "trainer.limit_train_batches=1", "trainer.limit_val_batches=1", "trainer.num_sanity_val_steps=0",
+    "trainer.enable_progress_bar=false", "trainer.enable_model_summary=false",
+    "media_every_n_epochs=0", "~logger", "callbacks.model_checkpoint.save_weights_only=true",
+    "callbacks.model_checkpoint.save_last=false",
+]  # fmt: skip
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def compose(name: str, overrides: list[str]):
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        return hydra_compose(name, overrides=overrides)
+
+
+def dataset(arg: Path | None, tmp: Path) -> Path:
+    if arg is not None:
+        return arg
+    if os.environ.get("GARMENTNET_TEST_DATASET"):
+        return Path(os.environ["GARMENTNET_TEST_DATASET"])
+    from garmentnet.tasks.generate import generate
+
+    print("generating the tiny dataset (a few minutes) ...", flush=True)
+    return generate(
+        compose("generate", ["size=tiny", f"out_dir={tmp / 'dataset'}", "progress=false"])
+    )
+
+
+def train_ckpt(root: Path, tmp: Path, experiment: str | None) -> Path:
+    from garmentnet.tasks.train import train
+
+    extra = [f"experiment={experiment}"] if experiment else []
+    cfg = compose("train", [f"paths.root_dir={tmp}", f"paths.output_dir={tmp / 'run'}",
+                            f"data.root={root}", *TRAIN_FAST, *extra])  # fmt: skip
+    return Path(train(cfg)["best_ckpt"])
+
+
+def render_photo(root: Path, out: Path, res: int = 256) -> Path:
+    """A dataset sample's garment on its body, front view, uniform backdrop (film alpha)."""
+    import imageio.v3 as iio
+    import mitsuba as mi
+    import trimesh
+
+    from garmentnet.data.format import open_dataset
+
+    ds = open_dataset(root)
+    t = ds.template
+    g = np.asarray(ds.arrays["garment"].take(np.array([0])))[0]
+    b = np.asarray(ds.arrays["body_vertices"].take(np.array([0])))[0]
+    trimesh.Trimesh(b.astype(np.float64), t["body_faces"], process=False).export(out / "body.ply")
+    trimesh.Trimesh(g.astype(np.float64), t["faces"], process=False).export(out / "garment.ply")
+    mi.set_variant("scalar_rgb")
+    T = mi.ScalarTransform4f
+
+    def diffuse(c, two=False):
+        d = {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(c)}}
+        return {"type": "twosided", "bsdf": d} if two else d
+
+    scene = mi.load_dict({
+        "type": "scene", "integrator": {"type": "direct"},
+        "sensor": {"type": "perspective", "fov": 30,
+                   "to_world": T().look_at(origin=[0, -2.6, 0.2], target=[0, 0, 0.15], up=[0, 0, 1]),
+                   "film": {"type": "hdrfilm", "width": res, "height": res, "pixel_format": "rgba",
+                            "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent", "sample_count": 4}},
+        "body": {"type": "ply", "filename": str(out / "body.ply"), "bsdf": diffuse((0.8, 0.55, 0.42))},
+        "garment": {"type": "ply", "filename": str(out / "garment.ply"),
+                    "bsdf": diffuse((0.1, 0.25, 0.7), True)},
+        "key": {"type": "directional", "direction": [0.25, 1.0, -0.35],
+                "irradiance": {"type": "rgb", "value": 2.6}},
+    })  # fmt: skip
+    rgba = np.asarray(mi.render(scene))
+    a = np.clip(rgba[..., 3:4], 0, 1)
+    lin = np.clip(rgba[..., :3] + (1 - a) * 0.85, 0, 1)
+    srgb = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055)
+    path = out / "photo.png"
+    iio.imwrite(path, np.clip(np.rint(srgb * 255), 0, 255).astype(np.uint8))
+    return path
+
+
+def bench_task(name: str, overrides: list[str], runs: int, tmp: Path) -> dict:
+    from garmentnet.tasks.predict import predict
+
+    per_run = []
+    for i in range(runs):
+        cfg = compose("predict", [*overrides, f"out_dir={tmp / name / str(i)}"])
+        t0 = time.perf_counter()
+        summary = predict(cfg)
+        wall = time.perf_counter() - t0
+        per_run.append(summary["timings_ms"] | {"wall_ms_incl_load": 1e3 * wall})
+    warm = per_run[1:] or per_run
+    keys = list(per_run[0])
+    median = {k: round(statistics.median(r.get(k, 0.0) for r in warm), 2) for k in keys}
+    best = {k: round(min(r.get(k, 0.0) for r in warm), 2) for k in keys}
+    six = sum(median[s] for s in STAGES)
+    row = {
+        "name": name,
+        "overrides": overrides,
+        "runs": runs,
+        "stages_ms_median": {s: median[s] for s in STAGES},
+        "stages_ms_best": {s: best[s] for s in STAGES},
+        "other_ms_median": {k: median[k] for k in keys if k not in STAGES},
+        "first_run_ms": {k: round(v, 2) for k, v in per_run[0].items()},
+        "network_plus_assembly_ms": round(median["network"] + median["mesh_assembly"], 2),
+        "photo_total_ms": round(six, 2),
+        "photo_total_with_preview_ms": round(six + median.get("preview", 0.0), 2),
+        "interpenetration": summary.get("interpenetration"),
+        "loadavg_1min_after": round(os.getloadavg()[0], 2),
+    }
+    row["meets_targets"] = {
+        "network_plus_assembly": row["network_plus_assembly_ms"]
+        <= TARGETS["network_plus_assembly_ms_max"],
+        "photo_total": row["photo_total_ms"] <= TARGETS["photo_total_ms_max"],
+    }
+    return row
+
+
+def bench_flatten(steps: int = 20) -> dict:
+    """Batch-1 network time of the paper's flatten head (full space, 3 x 6436 outputs), 1 thread."""
+    import torch
+
+    from garmentnet.models import SqueezeNetRegressor, count_parameters
+
+    torch.set_num_threads(1)
+    net = SqueezeNetRegressor(3 * 6436, head="flatten").eval()
+    x = torch.rand(1, 1, 3, 64, 64)
+    times = []
+    with torch.inference_mode():
+        for i in range(steps + 3):
+            t0 = time.perf_counter()
+            net(x)
+            if i >= 3:
+                times.append(1e3 * (time.perf_counter() - t0))
+    return {"name": "network_only_flatten_head_full_space", "params": count_parameters(net),
+            "ms_median": round(statistics.median(times), 2), "ms_best": round(min(times), 2)}  # fmt: skip
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dataset", type=Path)
+    parser.add_argument("--ckpt", type=Path, help="a gfg checkpoint (default: trained 1 step)")
+    parser.add_argument("--gfb-ckpt", type=Path, help="a gfb checkpoint (default: trained 1 step)")
+    parser.add_argument("--image", type=Path, help="the photo (default: rendered)")
+    parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument(
+        "--no-flatten", action="store_true", help="skip the flatten-head network row"
+    )
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results/predict.json")
+    args = parser.parse_args()
+
+    load_before = os.getloadavg()
+    with tempfile.TemporaryDirectory(prefix="bench_predict_") as tmp_name:
+        tmp = Path(tmp_name)
+        root = dataset(args.dataset, tmp)
+        gfg = args.ckpt or train_ckpt(root, tmp / "gfg", None)
+        gfb = args.gfb_ckpt or train_ckpt(root, tmp / "gfb", "t1_gfb_full")
+        image = args.image or render_photo(root, tmp)
+        common = [f"image={image}", "segment=auto", "threads=1", "device=cpu"]
+        results = [
+            bench_task("photo_gfg", [f"ckpt={gfg}", *common], args.runs, tmp),
+            bench_task(
+                "photo_gfb_dress_body", [f"ckpt={gfb}", *common, "body.weight=0.7"], args.runs, tmp
+            ),  # fmt: skip
+        ]
+        for row in results:
+            print(json.dumps(row), flush=True)
+    if not args.no_flatten:
+        results.append(bench_flatten())
+        print(json.dumps(results[-1]), flush=True)
+
+    import torch
+
+    report = {
+        "benchmark": "predict: one photo end to end, per stage (ms)",
+        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+        "machine": {
+            "cpu": cpu_model(),
+            "cores": os.cpu_count(),
+            "python": platform.python_version(),
+            "torch": torch.__version__,
+            "torch_threads": 1,
+            "loadavg_before": [round(x, 2) for x in load_before],
+            "loadavg_after": [round(x, 2) for x in os.getloadavg()],
+        },  # fmt: skip
+        "inputs": {
+            "image": str(args.image or "rendered 256x256 dataset sample, uniform backdrop"),
+            "ckpt_head": "pooled" if not args.ckpt else "given",
+        },  # fmt: skip
+        "targets": TARGETS,
+        "units": "milliseconds; medians over the warm runs (all but the first)",
+        "results": results,
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp_out = args.out.with_name(f".{args.out.name}.tmp")
+    tmp_out.write_text(json.dumps(report, indent=2) + "\n")
+    os.replace(tmp_out, args.out)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

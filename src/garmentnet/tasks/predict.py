@@ -1,0 +1,446 @@
+"""predict(cfg): a photo, a photo pair or a video -> garment mesh(es), masks, preview, timings.
+
+Stages (each timed in ``predict.json``, milliseconds): ``segmentation`` (GrabCut auto /
+scribbles / the user's mask; video: propagated from the first frame), ``preprocessing`` (the
+generator's crop_resize: 5 px padding, zero background, 64×64), ``network``, ``mesh_assembly``
+(offsets + template, or + closest body vertices for GfB), ``interpenetration`` (Alg. 1, when a
+body is dressed) and ``export`` (the garment mesh(es), masks, network input, sequence .npz);
+plus ``load`` (inputs, checkpoint, one warm-up forward pass, the writers' imports), ``body``
+(building the body, its KD-trees and the template correspondence), ``export_body`` (the
+dressed body's mesh), ``smoothing`` and ``preview``.
+
+Outputs (in ``out_dir``, or Hydra's run directory), everything written into a hidden staging
+folder first and renamed into place only when all of it exists, so a failed run leaves nothing:
+
+    photo:  garment.<fmt>, mask.png (+ mask_back.png), input.png, preview.png, predict.json
+            (+ body.<fmt> when a body is dressed)
+    video:  meshes/garment_<t>.<fmt>, masks/mask_<t>.png, sequence.npz (vertices (T, n, 3),
+            faces, fps, ...), preview.png (first frame), preview.gif, predict.json (+ body)
+
+Bad input (a file that is not an image, a tiny image, a scribble image of another size, a
+segmentation that finds no garment, an undecodable video, a checkpoint of another garment or a
+truncated one) is a :class:`garmentnet.cli.UserError` or another error of the cli's list: one
+line on stderr and exit status 1 from ``predict.py``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import shutil
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from garmentnet.cli import UserError
+
+log = logging.getLogger(__name__)
+
+__all__ = ["predict"]
+
+FORMATS = ("obj", "ply", "glb")
+
+
+@contextlib.contextmanager
+def _user_errors():
+    """Input errors of the inference modules become UserError (one line, exit 1)."""
+    from garmentnet.data.preprocess import PreprocessError
+    from garmentnet.geometry.interpenetration import InterpenetrationError
+    from garmentnet.geometry.proximity import ProximityError
+    from garmentnet.infer.image_io import ImageInputError
+    from garmentnet.segment import SegmentationError
+
+    try:
+        yield
+    except (ImageInputError, SegmentationError, PreprocessError, InterpenetrationError,
+            ProximityError) as err:  # fmt: skip
+        raise UserError(str(err)) from None
+
+
+def _ms(t0: float) -> float:
+    return 1e3 * (time.perf_counter() - t0)
+
+
+# -- configuration ---------------------------------------------------------------------------------
+def _check_cfg(cfg: DictConfig) -> str:
+    """Validate the plain values; return the input kind: photo | video | frames."""
+    if OmegaConf.is_missing(cfg, "ckpt") or not cfg.ckpt:
+        raise UserError("ckpt=PATH is required (a checkpoint written by train.py)")
+    given = [k for k in ("image", "video", "frames") if cfg.get(k) is not None]
+    if len(given) != 1:
+        raise UserError(
+            "give exactly one input: image=PHOTO [back_image=BACK], video=CLIP or frames=DIR"
+            + (f" (got {', '.join(given)})" if given else "")
+        )
+    if cfg.get("back_image") is not None and given[0] != "image":
+        raise UserError("back_image= goes with image= (two-view checkpoints), not with a sequence")
+    if str(cfg.format).lower() not in FORMATS:
+        raise UserError(f"format={cfg.format}: choose one of {', '.join(FORMATS)}")
+    smooth = cfg.get("smooth") or 0.0
+    if isinstance(smooth, bool) or not isinstance(smooth, int | float) or not 0 <= smooth < 1e6:
+        raise UserError(f"smooth={smooth!r}: a Gaussian sigma in frames, >= 0 (0 = off)")
+    if cfg.segment.name not in ("auto", "scribbles", "mask"):
+        raise UserError(f"segment={cfg.segment.name}: choose auto, scribbles or mask")
+    return "photo" if given[0] == "image" else given[0]
+
+
+def _out_dir(cfg: DictConfig) -> Path:
+    if cfg.get("out_dir"):
+        return Path(str(cfg.out_dir)).expanduser()
+    from hydra.core.hydra_config import HydraConfig
+
+    if not HydraConfig.initialized():
+        raise UserError("out_dir=DIR is required outside of predict.py")
+    return Path(HydraConfig.get().runtime.output_dir)
+
+
+def _device(name: str, threads) -> str:
+    import torch
+
+    if threads is not None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise UserError(
+                f"threads={threads!r}: a positive integer, or null for PyTorch's default"
+            )
+        torch.set_num_threads(threads)
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise UserError(f"device={name}: no CUDA device available")
+    if name != "cpu" and not name.startswith("cuda"):
+        raise UserError(f"device={name}: choose auto, cpu or cuda")
+    return name
+
+
+def _preload_writers() -> None:
+    """Import the mesh/image writers now: their first import (~0.8 s, trimesh + imageio's PNG
+    plugin) is a per-process cost of loading, not of exporting one photo's mesh."""
+    import imageio.v3 as iio
+    import trimesh  # noqa: F401
+
+    iio.imwrite("<bytes>", np.zeros((1, 1, 3), np.uint8), extension=".png")
+
+
+# -- segmentation ----------------------------------------------------------------------------------
+def _user_guidance(cfg: DictConfig, view: str, photo: np.ndarray):
+    """What the user gave to segment ``view`` (front|back) of ``photo``: the scribble image
+    (loaded now, and checked to be the photo's size), the mask's path, or None (auto)."""
+    from garmentnet.infer.image_io import load_image
+
+    seg = cfg.segment
+    if seg.name == "auto":
+        return None
+    key = seg.name if view == "front" else f"back_{seg.name}"
+    value = seg.get(key)
+    if value is None:
+        raise UserError(f"segment={seg.name} needs segment.{key}=PNG")
+    path = Path(str(value)).expanduser()
+    if not path.is_file():
+        raise UserError(f"segment.{key}={path}: no such file")
+    if seg.name == "mask":
+        return path
+    scribbles = load_image(path)
+    if scribbles.shape[:2] != photo.shape[:2]:
+        raise UserError(
+            f"segment.{key}={path}: {scribbles.shape[1]}x{scribbles.shape[0]} px, but the photo "
+            f"is {photo.shape[1]}x{photo.shape[0]} px (draw the strokes on an image of the photo's size)"
+        )
+    return scribbles
+
+
+def _segment(cfg: DictConfig, photo: np.ndarray, guidance, what: str) -> np.ndarray:
+    from garmentnet.segment import SegmentationError, segment_auto, segment_mask, segment_scribbles
+
+    seg = cfg.segment
+    try:
+        if seg.name == "auto":
+            return segment_auto(
+                photo, border=seg.border, skin=seg.skin, iterations=seg.iterations,
+                max_side=seg.max_side,
+            )  # fmt: skip
+        if seg.name == "scribbles":
+            return segment_scribbles(
+                photo, guidance, iterations=seg.iterations, max_side=seg.max_side
+            )
+        return segment_mask(guidance, photo.shape[:2])
+    except SegmentationError as err:
+        raise UserError(f"{what}: {err}") from None
+
+
+# -- outputs ---------------------------------------------------------------------------------------
+class _Staging:
+    """Files written under ``out/.predict-<id>/`` and moved into ``out`` on commit."""
+
+    def __init__(self, out: Path):
+        self.out = out
+        self.dir = out.parent / f".{out.name}.predict-{uuid.uuid4().hex[:8]}"
+        self.files: list[Path] = []
+
+    def path(self, rel: str) -> Path:
+        p = self.dir / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        self.files.append(Path(rel))
+        return p
+
+    def commit(self) -> list[Path]:
+        self.out.mkdir(parents=True, exist_ok=True)
+        done = []
+        for rel in self.files:
+            dst = self.out / rel
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(self.dir / rel, dst)
+            done.append(dst)
+        shutil.rmtree(self.dir, ignore_errors=True)
+        return done
+
+    def abort(self) -> None:
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _write_photo(stage: _Staging, cfg, result, photos, masks, body) -> dict:
+    from garmentnet.infer.export import export_mesh, save_png
+
+    fmt = str(cfg.format).lower()
+    ms: dict[str, float] = {}
+    t0 = time.perf_counter()
+    export_mesh(stage.path(f"garment.{fmt}"), result.vertices[0], result.faces)
+    for v, mask in enumerate(masks):
+        save_png(stage.path("mask.png" if v == 0 else "mask_back.png"), mask.astype(np.uint8) * 255)
+    save_png(stage.path("input.png"), np.concatenate(list(result.inputs[0]), axis=1))
+    ms["export"] = _ms(t0)
+    if body is not None:  # the dressed body (13718 vertices): timed apart from the garment
+        t0 = time.perf_counter()
+        export_mesh(stage.path(f"body.{fmt}"), result.body_vertices[0], result.body_faces)
+        ms["export_body"] = _ms(t0)
+    if cfg.preview:
+        from garmentnet.infer.preview import preview_sheet
+
+        t0 = time.perf_counter()
+        sheet = preview_sheet(
+            photos, masks, list(result.inputs[0]), result.vertices[0], result.faces,
+            body=None if body is None else (result.body_vertices[0], result.body_faces),
+            size=int(cfg.preview_size),
+        )  # fmt: skip
+        save_png(stage.path("preview.png"), sheet)
+        ms["preview"] = _ms(t0)
+    return ms
+
+
+def _write_sequence(stage: _Staging, cfg, result, frames, masks, fps, body) -> dict:
+    from garmentnet.infer.export import export_mesh, save_npz, save_png
+
+    fmt = str(cfg.format).lower()
+    ms: dict[str, float] = {}
+    t0 = time.perf_counter()
+    width = max(4, len(str(len(frames) - 1)))
+    for t in range(len(frames)):
+        export_mesh(
+            stage.path(f"meshes/garment_{t:0{width}d}.{fmt}"), result.vertices[t], result.faces
+        )
+        save_png(stage.path(f"masks/mask_{t:0{width}d}.png"), masks[t].astype(np.uint8) * 255)
+    arrays = dict(
+        vertices=result.vertices.astype(np.float32), faces=result.faces.astype(np.int32),
+        fps=np.float32(fps), smooth=np.float32(cfg.smooth or 0.0),
+        inputs=result.inputs[:, 0].astype(np.uint8), input_masks=result.crop_masks[:, 0],
+    )  # fmt: skip
+    if body is not None:
+        arrays.update(body_vertices=result.body_vertices.astype(np.float32),
+                      body_faces=result.body_faces.astype(np.int32))  # fmt: skip
+    save_npz(stage.path("sequence.npz"), **arrays)
+    ms["export"] = _ms(t0)
+    if body is not None:  # the body of the first frame (all frames are in sequence.npz)
+        t0 = time.perf_counter()
+        export_mesh(stage.path(f"body.{fmt}"), result.body_vertices[0], result.body_faces)
+        ms["export_body"] = _ms(t0)
+    if cfg.preview:
+        from garmentnet.infer.preview import preview_sheet
+        from garmentnet.infer.video import preview_animation
+
+        t0 = time.perf_counter()
+        bv = None if body is None else result.body_vertices
+        sheet = preview_sheet(
+            [frames[0]], [masks[0]], [result.inputs[0, 0]], result.vertices[0], result.faces,
+            body=None if body is None else (bv[0], result.body_faces), size=int(cfg.preview_size),
+        )  # fmt: skip
+        save_png(stage.path("preview.png"), sheet)
+        preview_animation(
+            stage.path("preview.gif"), frames, masks, result.vertices, result.faces,
+            body_vertices=bv, body_faces=result.body_faces, fps=fps or 30.0,
+        )  # fmt: skip
+        ms["preview"] = _ms(t0)
+    return ms
+
+
+# -- the task --------------------------------------------------------------------------------------
+def predict(cfg: DictConfig) -> dict:
+    """Run the inference ``cfg`` (a composed ``conf/predict.yaml``); returns the summary that is
+    also written to ``predict.json`` (with ``out_dir`` and the written ``files``)."""
+    with _user_errors():
+        return _predict(cfg)
+
+
+def _predict(cfg: DictConfig) -> dict:
+    from garmentnet.infer.dress_body import body_requested, load_body
+    from garmentnet.infer.export import save_json
+    from garmentnet.infer.image_io import load_frames, load_image, load_video
+    from garmentnet.infer.predictor import Predictor
+
+    started = time.perf_counter()
+    kind = _check_cfg(cfg)
+    out = _out_dir(cfg)
+    timings: dict[str, float] = {}
+
+    # cheap checks first: the inputs, the user's strokes/mask, the (first) segmentation; then
+    # the checkpoint; then the rest of a sequence's segmentation (propagation is the slow part)
+    t0 = time.perf_counter()
+    fps = 0.0
+    if kind == "photo":
+        names = [f"image={cfg.image}"]
+        photos = [load_image(Path(str(cfg.image)).expanduser())]
+        if cfg.get("back_image") is not None:
+            names.append(f"back_image={cfg.back_image}")
+            photos.append(load_image(Path(str(cfg.back_image)).expanduser()))
+        views = ["front", "back"][: len(photos)]
+    else:
+        names = [f"{kind}={cfg.get(kind)} frame 0"]
+        if kind == "video":
+            photos, fps = load_video(
+                Path(str(cfg.video)).expanduser(), max_frames=cfg.get("max_frames")
+            )
+        else:
+            photos, fps = (
+                load_frames(Path(str(cfg.frames)).expanduser(), max_frames=cfg.get("max_frames")),
+                30.0,
+            )
+        views = ["front"]
+    guidance = [_user_guidance(cfg, v, p) for v, p in zip(views, photos, strict=False)]
+    timings["load"] = _ms(t0)
+
+    t0 = time.perf_counter()
+    masks = [_segment(cfg, p, g, n) for p, g, n in zip(photos, guidance, names, strict=False)]
+    timings["segmentation"] = _ms(t0)
+
+    t0 = time.perf_counter()
+    predictor = Predictor.load(
+        Path(str(cfg.ckpt)).expanduser(), garment=cfg.garment.name if cfg.get("garment") else None,
+        device=_device(str(cfg.device), cfg.get("threads")),
+    )  # fmt: skip
+    _preload_writers()
+    if kind == "photo" and len(photos) != predictor.num_views:
+        need = "image=FRONT back_image=BACK" if predictor.num_views == 2 else "image= only"
+        raise UserError(
+            f"{cfg.ckpt}: a {predictor.views} checkpoint takes {need}, got {len(photos)} photo(s)"
+        )
+    if kind != "photo" and predictor.num_views != 1:
+        raise UserError(
+            f"{cfg.ckpt}: a {predictor.views} checkpoint takes a photo pair, not a sequence"
+        )
+    if body_requested(cfg.body) and predictor.representation != "gfb":
+        raise UserError(
+            f"body=...: dressing a body needs a gfb checkpoint; {cfg.ckpt} is {predictor.representation}"
+        )
+    timings["load"] += _ms(t0)
+
+    if kind != "photo" and len(photos) > 1:
+        from garmentnet.infer.video import segment_sequence
+        from garmentnet.segment import SegmentationError
+
+        t0 = time.perf_counter()
+        try:
+            masks = segment_sequence(
+                photos, masks[0], band=cfg.propagation.band, iterations=cfg.propagation.iterations,
+                max_side=cfg.segment.get("max_side", 224),
+            )  # fmt: skip
+        except SegmentationError as err:
+            raise UserError(f"{kind}={cfg.get(kind)}: {err}") from None
+        timings["segmentation"] += _ms(t0)
+
+    body = None
+    if predictor.representation == "gfb" or body_requested(cfg.body):
+        t0 = time.perf_counter()
+        body = load_body(cfg.body, garment=predictor.garment,
+                         num_frames=1 if kind == "photo" else len(photos), fps=fps or 30.0)  # fmt: skip
+        if predictor.representation == "gfb":
+            body.prepare(predictor.template_vertices)  # KD-trees + template correspondence
+        timings["body"] = _ms(t0)
+
+    ip = cfg.interpenetration
+    if kind == "photo":
+        frames_views, frames_masks = [photos], [masks]
+    else:
+        frames_views, frames_masks = [[f] for f in photos], [[m] for m in masks]
+    result = predictor.run(
+        frames_views, frames_masks, body=body, resolve=bool(ip.enabled),
+        smooth=float(cfg.smooth or 0.0) if kind != "photo" else 0.0,
+        resolve_kwargs=dict(lambda_s=ip.lambda_s, lambda_d=ip.lambda_d, eps=ip.eps,
+                            max_iter=int(ip.max_iter)),
+    )  # fmt: skip
+    timings.update(result.timings_ms)
+
+    stage = _Staging(out)
+    try:
+        if kind == "photo":
+            timings.update(_write_photo(stage, cfg, result, photos, masks, body))
+        else:
+            timings.update(_write_sequence(stage, cfg, result, photos, masks, fps, body))
+        summary = _summary(cfg, kind, predictor, result, photos, masks, body, fps, timings, started)
+        summary["files"] = sorted(str(p) for p in [*stage.files, Path("predict.json")])
+        save_json(stage.path("predict.json"), summary)
+        stage.commit()
+    except BaseException:
+        stage.abort()
+        raise
+    summary["out_dir"] = str(out)
+    _log(summary)
+    return summary
+
+
+def _summary(cfg, kind, predictor, result, photos, masks, body, fps, timings, started) -> dict:
+    stages = (
+        "segmentation",
+        "preprocessing",
+        "network",
+        "mesh_assembly",
+        "interpenetration",
+        "export",
+    )
+    n = len(result.vertices)
+    ip = result.interpenetration
+    return {
+        "input": {
+            "kind": kind,
+            "image": cfg.get("image"), "back_image": cfg.get("back_image"),
+            "video": cfg.get("video"), "frames": cfg.get("frames"),
+            "num_frames": n, "fps": fps or None, "size": [int(photos[0].shape[1]), int(photos[0].shape[0])],
+        },
+        "checkpoint": predictor.describe(),
+        "segment": cfg.segment.name,
+        "mask_fraction": [float(np.mean(m)) for m in masks[:1]] if kind != "photo"
+        else [float(np.mean(m)) for m in masks],
+        "mesh": {"num_vertices": int(result.vertices.shape[1]), "num_faces": int(len(result.faces)),
+                 "format": str(cfg.format).lower()},
+        "smooth": float(cfg.smooth or 0.0) if kind != "photo" else 0.0,
+        "body": None if body is None else body.source,
+        "interpenetration": None if not ip else {
+            "penetrating_before": [int(i["penetrating_before"]) for i in ip],
+            "penetrating_after": [int(i["penetrating_after"]) for i in ip],
+            "iterations": [int(i["iterations"]) for i in ip],
+        },
+        "timings_ms": {s: round(float(timings.get(s, 0.0)), 3) for s in stages}
+        | {k: round(float(v), 3) for k, v in timings.items() if k not in stages},
+        "timings_ms_per_frame": {s: round(float(timings.get(s, 0.0)) / n, 3) for s in stages},
+        "total_s": round(time.perf_counter() - started, 3),
+    }  # fmt: skip
+
+
+def _log(summary: dict) -> None:
+    t = summary["timings_ms"]
+    log.info(
+        "%d frame(s) -> %s (%d vertices, %d faces); %s",
+        summary["input"]["num_frames"], summary["out_dir"], summary["mesh"]["num_vertices"],
+        summary["mesh"]["num_faces"], ", ".join(f"{k} {v:.1f} ms" for k, v in t.items()),
+    )  # fmt: skip

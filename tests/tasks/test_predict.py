@@ -1,0 +1,380 @@
+"""predict.py end to end: photos rendered with Mitsuba from the tiny dataset, real checkpoints.
+
+The scene: a dataset sample's simulated T-shirt on its body (root frame), a front (or back)
+camera like the generator's, one directional light and a uniform backdrop composited from the
+film's alpha (no shadow, no sampling noise: the backdrop is exactly uniform, as segment=auto
+expects). Checkpoints are trained for one step by the real train task (gfg front, gfb front,
+gfg front+back). The photo, photo pair, video, GfB-dressing and every bad-input run is a
+predict.py subprocess (two at a time: they are import- and load-bound) and each test checks its
+own run; the other input variants (frames folder, scribbles, mask, grey, RGBA) go through the
+task function in-process.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+CONF = REPO / "conf"
+mi = pytest.importorskip("mitsuba")
+trimesh = pytest.importorskip("trimesh")
+iio = pytest.importorskip("imageio.v3")
+
+SKIN, SHIRT, BACKDROP = (0.8, 0.55, 0.42), (0.1, 0.25, 0.7), (0.85, 0.85, 0.82)
+STAGES = ("segmentation", "preprocessing", "network", "mesh_assembly", "interpenetration", "export")
+FAST = [
+    "model.head=pooled", "data.batch_size=2", "data.eval_batch_size=2", "trainer.max_epochs=1",
+    "trainer.limit_train_batches=1", "trainer.limit_val_batches=1", "trainer.num_sanity_val_steps=0",
+    "trainer.enable_progress_bar=false", "trainer.enable_model_summary=false",
+    "media_every_n_epochs=0", "~logger", "callbacks.model_checkpoint.save_weights_only=true",
+    "callbacks.model_checkpoint.save_last=false",
+]  # fmt: skip
+
+
+def render_photo(tmp: Path, garment_v, garment_f, body_v, body_f, *, view="front", res=256, spp=4):
+    """(res, res, 3) uint8 sRGB: the garment on the body, in front of a uniform backdrop."""
+    mi.set_variant("scalar_rgb")
+    T = mi.ScalarTransform4f
+    sign = -1.0 if view == "front" else 1.0  # the body faces -y
+    tmp.mkdir(parents=True, exist_ok=True)
+    trimesh.Trimesh(np.asarray(body_v, np.float64), body_f, process=False).export(tmp / "body.ply")
+    trimesh.Trimesh(np.asarray(garment_v, np.float64), garment_f, process=False).export(
+        tmp / "garment.ply"
+    )
+
+    def diffuse(c, two_sided=False):
+        d = {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(c)}}
+        return {"type": "twosided", "bsdf": d} if two_sided else d
+
+    scene = mi.load_dict({
+        "type": "scene", "integrator": {"type": "direct"},
+        "sensor": {
+            "type": "perspective", "fov": 30,
+            "to_world": T().look_at(origin=[0, sign * 2.6, 0.2], target=[0, 0, 0.15], up=[0, 0, 1]),
+            "film": {"type": "hdrfilm", "width": res, "height": res, "pixel_format": "rgba",
+                     "rfilter": {"type": "box"}},
+            "sampler": {"type": "independent", "sample_count": spp},
+        },
+        "body": {"type": "ply", "filename": str(tmp / "body.ply"), "bsdf": diffuse(SKIN)},
+        "garment": {"type": "ply", "filename": str(tmp / "garment.ply"), "bsdf": diffuse(SHIRT, True)},
+        "key": {"type": "directional", "direction": [0.25, -sign, -0.35],
+                "irradiance": {"type": "rgb", "value": 2.6}},
+    })  # fmt: skip
+    rgba = np.asarray(mi.render(scene))
+    alpha = np.clip(rgba[..., 3:4], 0, 1)
+    linear = np.clip(rgba[..., :3] + (1 - alpha) * np.asarray(BACKDROP), 0, 1)
+    srgb = np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * linear ** (1 / 2.4) - 0.055)
+    return np.clip(np.rint(srgb * 255), 0, 255).astype(np.uint8)
+
+
+def garment_pixels(photo: np.ndarray) -> np.ndarray:
+    """The blue shirt's pixels of a rendered photo (the backdrop is grey, the skin warm)."""
+    p = photo.astype(np.int16)
+    return p[..., 2] > p[..., 0] + 40
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / max(1, (a | b).sum()))
+
+
+@pytest.fixture(scope="module")
+def scenes(tiny_dataset, tmp_path_factory):
+    """Front/back photos of sample 0 and a 5-frame clip (mp4 + a folder of PNGs)."""
+    from garmentnet.data.format import open_dataset
+
+    ds = open_dataset(tiny_dataset)
+    t = ds.template
+    seq = np.asarray(ds.arrays["sequence"][:])
+    order = np.flatnonzero(seq == seq[0])
+    order = order[np.argsort(np.asarray(ds.arrays["frame"][:])[order])]
+    clip = [int(order[min(i, len(order) - 1)]) for i in range(5)]
+    garments = np.asarray(ds.arrays["garment"].take(np.array(clip)))
+    bodies = np.asarray(ds.arrays["body_vertices"].take(np.array(clip)))
+    out = tmp_path_factory.mktemp("predict_scenes")
+    work = out / "ply"
+    paths = {}
+    for view in ("front", "back"):
+        img = render_photo(work, garments[0], t["faces"], bodies[0], t["body_faces"], view=view)
+        paths[view] = out / f"{view}.png"
+        iio.imwrite(paths[view], img)
+    frames = [render_photo(work, g, t["faces"], b, t["body_faces"], res=192)
+              for g, b in zip(garments, bodies, strict=True)]  # fmt: skip
+    paths["video"] = out / "clip.mp4"
+    iio.imwrite(paths["video"], np.stack(frames), fps=10, codec="libx264", macro_block_size=16)
+    paths["frames"] = out / "frames"
+    paths["frames"].mkdir()
+    for i, f in enumerate(frames):
+        iio.imwrite(paths["frames"] / f"frame_{i}.png", f)
+    photo = iio.imread(paths["front"])
+    # inputs that must be refused, or converted
+    (out / "not_an_image.png").write_text("this is not an image\n")
+    iio.imwrite(out / "tiny.png", photo[::10, ::10][:20, :20])
+    iio.imwrite(out / "gray.png", photo.mean(2).astype(np.uint8))
+    iio.imwrite(
+        out / "rgba.png", np.concatenate([photo, np.full((*photo.shape[:2], 1), 255, np.uint8)], 2)
+    )
+    small = np.full((100, 120, 3), 255, np.uint8)
+    small[40:50, 50:60], small[:5] = (255, 0, 0), (0, 0, 255)
+    iio.imwrite(out / "scribbles_small.png", small)
+    iio.imwrite(out / "blank.png", np.full(photo.shape, 200, np.uint8))
+    iio.imwrite(out / "empty_mask.png", np.zeros(photo.shape[:2], np.uint8))
+    (out / "broken.mp4").write_bytes(np.random.default_rng(0).bytes(5000))
+    # the user's inputs for segment=scribbles / segment=mask: the shirt is the blue pixels
+    shirt = garment_pixels(photo)
+    iio.imwrite(out / "shirt_mask.png", shirt.astype(np.uint8) * 255)
+    strokes = np.full(photo.shape, 255, np.uint8)
+    ys, xs = np.nonzero(shirt)
+    cy, cx = int(np.median(ys)), int(np.median(xs))
+    col, row = np.flatnonzero(shirt[:, cx]), np.flatnonzero(shirt[cy])
+    strokes[col[3] : col[-3], cx - 2 : cx + 2] = (255, 0, 0)  # red: down and across the shirt
+    strokes[cy - 2 : cy + 2, row[3] : row[-3]] = (255, 0, 0)
+    strokes[4:8, :], strokes[:, 4:8] = (0, 0, 255), (0, 0, 255)  # blue: background
+    iio.imwrite(out / "strokes.png", strokes)
+    paths["shirt_mask"], paths["strokes"] = out / "shirt_mask.png", out / "strokes.png"
+    for name in ("not_an_image", "tiny", "gray", "rgba", "scribbles_small", "blank", "empty_mask"):
+        paths[name] = out / f"{name}.png"
+    paths["broken_video"] = out / "broken.mp4"
+    return paths
+
+
+def _train(tmp: Path, root: Path, experiment: str | None) -> Path:
+    from hydra import compose, initialize_config_dir
+
+    from garmentnet.tasks.train import train
+
+    extra = [f"experiment={experiment}"] if experiment else []
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("train", overrides=[f"paths.root_dir={tmp}", f"paths.output_dir={tmp / 'run'}",
+                                          f"data.root={root}", *FAST, *extra])  # fmt: skip
+    return Path(train(cfg)["best_ckpt"])
+
+
+@pytest.fixture(scope="module")
+def ckpts(tiny_dataset, tmp_path_factory):
+    out = tmp_path_factory.mktemp("predict_ckpts")
+    paths = {
+        "gfg": _train(out / "gfg", tiny_dataset, None),
+        "gfb": _train(out / "gfb", tiny_dataset, "t1_gfb_full"),
+        "pair": _train(out / "pair", tiny_dataset, "t1_gfg_full_normals_2view_max"),
+    }
+    blob = paths["gfg"].read_bytes()
+    paths["truncated"] = out / "truncated.ckpt"
+    paths["truncated"].write_bytes(blob[: len(blob) // 2])
+    return paths
+
+
+def _in_process_cases(scenes, ckpts) -> dict[str, list[str]]:
+    """Runs through the task function in this process (no interpreter start, no imports)."""
+    gfg, photo = f"ckpt={ckpts['gfg']}", f"image={scenes['front']}"
+    return {
+        "frames": [gfg, f"frames={scenes['frames']}", "format=glb", "preview=false"],
+        "scribbles": [gfg, photo, "segment=scribbles", f"segment.scribbles={scenes['strokes']}",
+                      "preview=false"],
+        "mask": [gfg, photo, "segment=mask", f"segment.mask={scenes['shirt_mask']}", "preview=false"],
+        "gray": [gfg, f"image={scenes['gray']}", "preview=false"],
+        "rgba": [gfg, f"image={scenes['rgba']}", "preview=false"],
+    }  # fmt: skip
+
+
+def _cases(scenes, ckpts) -> dict[str, list[str]]:
+    gfg, photo = f"ckpt={ckpts['gfg']}", f"image={scenes['front']}"
+    return {
+        # runs that must work
+        "photo": [gfg, photo],
+        "pair": [f"ckpt={ckpts['pair']}", photo, f"back_image={scenes['back']}", "format=ply"],
+        "video": [gfg, f"video={scenes['video']}", "smooth=1.0"],
+        "gfb_body": [f"ckpt={ckpts['gfb']}", photo, "body.gender=0", "body.weight=0.75",
+                     "body.muscle=0.3", "garment=tshirt"],
+        # bad input: one line, exit 1, nothing written
+        "not_an_image": [gfg, f"image={scenes['not_an_image']}"],
+        "missing_image": [gfg, f"image={scenes['front'].parent / 'nope.png'}"],
+        "tiny_image": [gfg, f"image={scenes['tiny']}"],
+        "scribbles_size": [gfg, photo, "segment=scribbles", f"segment.scribbles={scenes['scribbles_small']}"],
+        "no_garment": [gfg, f"image={scenes['blank']}"],
+        "empty_mask": [gfg, photo, "segment=mask", f"segment.mask={scenes['empty_mask']}"],
+        "broken_video": [gfg, f"video={scenes['broken_video']}"],
+        "other_garment": [gfg, photo, "garment=dress"],
+        "truncated_ckpt": [f"ckpt={ckpts['truncated']}", photo],
+        "pair_for_one_view": [gfg, photo, f"back_image={scenes['back']}"],
+    }  # fmt: skip
+
+
+BAD = {
+    "not_an_image": "not an image", "missing_image": "no such file", "tiny_image": "at least 32 px",
+    "scribbles_size": "120x100 px", "no_garment": "no garment", "empty_mask": "empty",
+    "broken_video": "cannot decode", "other_garment": "'tshirt'", "truncated_ckpt": "truncated",
+    "pair_for_one_view": "image= only",
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def runs(scenes, ckpts, tmp_path_factory):
+    """Every predict.py run of this module, two at a time: name -> (proc, out_dir)."""
+    base = tmp_path_factory.mktemp("predict_runs")
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    env |= {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+    def run(item):
+        name, args = item
+        out = base / name / "out"
+        cmd = [sys.executable, str(REPO / "predict.py"), *args, f"out_dir={out}",
+               f"hydra.run.dir={base / name / 'hydra'}"]  # fmt: skip
+        proc = subprocess.run(cmd, cwd=base, env=env, capture_output=True, text=True, timeout=300)
+        return name, (proc, out)
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return dict(pool.map(run, _cases(scenes, ckpts).items()))
+
+
+@pytest.fixture(scope="module")
+def in_process(scenes, ckpts, tmp_path_factory):
+    """name -> out_dir of the in-process runs (the task function, as predict.py calls it)."""
+    from hydra import compose, initialize_config_dir
+
+    from garmentnet.tasks.predict import predict
+
+    base = tmp_path_factory.mktemp("predict_in_process")
+    outs = {}
+    for name, args in _in_process_cases(scenes, ckpts).items():
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            cfg = compose("predict", overrides=[*args, f"out_dir={base / name}"])
+        outs[name] = Path(predict(cfg)["out_dir"])
+    return outs
+
+
+def _ok(runs, name):
+    proc, out = runs[name]
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return out, json.loads((out / "predict.json").read_text())
+
+
+def _done(in_process, name):
+    out = in_process[name]
+    return out, json.loads((out / "predict.json").read_text())
+
+
+def _mesh(path: Path):
+    mesh = trimesh.load(path, process=False, force="mesh")
+    return np.asarray(mesh.vertices), np.asarray(mesh.faces)
+
+
+def _check_mesh(path: Path, template) -> np.ndarray:
+    v, f = _mesh(path)
+    assert v.shape == template["vertices"].shape, path
+    assert len(f) == len(template["faces"]), path
+    assert np.isfinite(v).all(), path
+    return v
+
+
+@pytest.fixture(scope="module")
+def template(tiny_dataset):
+    from garmentnet.data.format import open_dataset
+
+    return open_dataset(tiny_dataset).template
+
+
+def test_photo(runs, template):
+    out, summary = _ok(runs, "photo")
+    v = _check_mesh(out / "garment.obj", template)
+    _, f = _mesh(out / "garment.obj")
+    assert np.array_equal(f, template["faces"])  # the template's topology, vertex order kept
+    assert np.abs(v).max() < 2.0  # metres, near the body's root
+    for name in ("mask.png", "input.png", "preview.png"):
+        assert (out / name).is_file(), name
+    mask = iio.imread(out / "mask.png")
+    assert mask.shape == (256, 256) and 0.05 < (mask > 0).mean() < 0.6
+    assert iio.imread(out / "input.png").shape == (64, 64, 3)
+    preview = iio.imread(out / "preview.png")
+    assert preview.shape[0] == 256 and preview.shape[1] >= 5 * 256  # photo, mask, input, 2 renders
+    assert set(STAGES) <= set(summary["timings_ms"])
+    assert all(summary["timings_ms"][s] >= 0 for s in STAGES)
+    assert summary["mesh"]["num_vertices"] == len(template["vertices"])
+    assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no staging left
+
+
+def test_photo_pair(runs, template):
+    out, summary = _ok(runs, "pair")
+    _check_mesh(out / "garment.ply", template)
+    assert (out / "mask.png").is_file() and (out / "mask_back.png").is_file()
+    assert iio.imread(out / "input.png").shape == (64, 128, 3)  # both views side by side
+    assert summary["checkpoint"]["views"] == "front+back"
+    assert iio.imread(out / "preview.png").shape[1] >= 8 * 256
+
+
+def test_video(runs, template):
+    out, summary = _ok(runs, "video")
+    meshes = sorted((out / "meshes").glob("garment_*.obj"))
+    assert len(meshes) == 5
+    for m in meshes:
+        _check_mesh(m, template)
+    assert len(sorted((out / "masks").glob("mask_*.png"))) == 5
+    seq = np.load(out / "sequence.npz")
+    assert seq["vertices"].shape == (5, *template["vertices"].shape)
+    assert np.isfinite(seq["vertices"]).all()
+    assert np.array_equal(seq["faces"], template["faces"])
+    assert float(seq["smooth"]) == 1.0 and float(seq["fps"]) == pytest.approx(10.0)
+    gif = iio.imread(out / "preview.gif", index=None)
+    assert gif.shape[0] == 5
+    assert (out / "preview.png").is_file()
+    assert summary["input"]["num_frames"] == 5
+
+
+def test_frames_folder_glb(in_process, template):
+    out, _ = _done(in_process, "frames")
+    meshes = sorted((out / "meshes").glob("garment_*.glb"))
+    assert len(meshes) == 5
+    for m in meshes:
+        _check_mesh(m, template)
+    assert np.load(out / "sequence.npz")["vertices"].shape[0] == 5
+    assert not (out / "preview.gif").exists()  # preview=false
+
+
+def test_gfb_dresses_the_body_without_interpenetration(runs, template):
+    from garmentnet.geometry.proximity import inside_body
+
+    out, summary = _ok(runs, "gfb_body")
+    garment = _check_mesh(out / "garment.obj", template)
+    body_v, body_f = _mesh(out / "body.obj")
+    assert body_v.shape == (13718, 3)
+    inside = inside_body(garment, body_v, body_f)  # paper Eq. 5
+    assert inside.sum() == 0
+    ip = summary["interpenetration"]
+    assert ip["penetrating_after"] == [0]
+    assert summary["body"]["phenotype"]["weight"] == 0.75
+    assert summary["body"]["phenotype"]["gender"] == 0.0
+
+
+@pytest.mark.parametrize("name", ["photo", "scribbles", "mask"])
+def test_segmentation_modes(runs, in_process, scenes, template, name):
+    """segment=auto|scribbles|mask: the mask used (mask.png) is the shirt, the mesh is written."""
+    out, summary = _ok(runs, name) if name == "photo" else _done(in_process, name)
+    _check_mesh(out / "garment.obj", template)
+    assert summary["segment"] == ("auto" if name == "photo" else name)
+    used = iio.imread(out / "mask.png") > 0
+    assert iou(used, garment_pixels(iio.imread(scenes["front"]))) > 0.85
+
+
+@pytest.mark.parametrize("name", ["gray", "rgba"])
+def test_grey_and_rgba_photos_are_converted(in_process, template, name):
+    out, _ = _done(in_process, name)
+    _check_mesh(out / "garment.obj", template)
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_input_one_line_nothing_written(runs, name):
+    proc, out = runs[name]
+    assert proc.returncode == 1, (proc.returncode, proc.stderr[-2000:])
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr[-2000:]
+    assert lines[0].startswith("error: ") and BAD[name] in lines[0], lines[0]
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert not out.exists() or not any(out.rglob("garment*")), list(out.rglob("*"))
+    assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no staging left
