@@ -55,7 +55,7 @@ def test_every_option_composes_and_resolves(group, option):
 def test_experiment_instantiates(name):
     cfg = compose_train([f"experiment={name}"])
     assert cfg.experiment_name == name
-    assert cfg.data.garment == ("tshirt" if name.startswith("t1") else "dress")
+    assert cfg.data.garment == ("dress" if name.startswith("t2") else "tshirt")
     out_dim = 20 if cfg.space.name == "pca" else 3 * 6436
     with torch.device("meta"):
         net = instantiate(cfg.model, out_dim=out_dim)

@@ -65,7 +65,8 @@ def dressed_shirt(margin: float = 0.003):
 
 
 def push_patch(v, bv, bf, *, size: int = 600, depth: float = 0.01):
-    """Push the ``size`` vertices of the snuggest patch ``depth`` m inward; returns (v', patch)."""
+    """Push the ``size`` vertices of the snuggest patch to ``depth`` m inside the body (below the
+    skin along its normal, whatever their gap was); returns (v', patch)."""
     bn = body_vertex_normals(bv, bf)
     h, idx = heights(v, bv, bn)
     tree = cKDTree(v)
@@ -73,7 +74,7 @@ def push_patch(v, bv, bf, *, size: int = 600, depth: float = 0.01):
     _, patches = tree.query(v[seeds], k=size)
     patch = patches[np.argmin(h[patches].mean(axis=1))]
     pushed = v.copy()
-    pushed[patch] -= depth * bn[idx[patch]]
+    pushed[patch] -= (np.maximum(h[patch], 0.0) + depth)[:, None] * bn[idx[patch]]
     return pushed, patch
 
 

@@ -20,8 +20,10 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def run_generate(*overrides: str, timeout: float = 900) -> subprocess.CompletedProcess:
+    flags = [o for o in overrides if o.startswith("-")]  # Hydra wants flags before overrides
+    overrides = tuple(o for o in overrides if not o.startswith("-"))
     return subprocess.run(
-        [sys.executable, str(REPO / "generate.py"), "progress=false", *overrides],
+        [sys.executable, str(REPO / "generate.py"), *flags, "progress=false", *overrides],
         cwd=REPO,
         capture_output=True,
         text=True,
