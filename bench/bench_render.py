@@ -76,8 +76,9 @@ def bench_variant(variant, scene, samples, resolution, spp) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results/render.json")
-    parser.add_argument("--variants", nargs="*", default=["scalar_rgb", "llvm_ad_rgb",
-                                                          "cuda_ad_rgb"])
+    parser.add_argument(
+        "--variants", nargs="*", default=["scalar_rgb", "llvm_ad_rgb", "cuda_ad_rgb"]
+    )
     parser.add_argument("--resolution", type=int, default=128)
     parser.add_argument("--spp", type=int, default=16)
     parser.add_argument("--samples", type=int, default=8)
@@ -105,15 +106,22 @@ def main() -> None:
     report = {
         "benchmark": "render",
         "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "settings": {"resolution": args.resolution, "spp": args.spp, "views": 2,
-                     "garment_vertices": len(gv), "body_vertices": len(body.rest_vertices),
-                     "mask": "2 emissive passes (front/back winding), 1 ray per sample"},
+        "settings": {
+            "resolution": args.resolution,
+            "spp": args.spp,
+            "views": 2,
+            "garment_vertices": len(gv),
+            "body_vertices": len(body.rest_vertices),
+            "mask": "2 emissive passes (front/back winding), 1 ray per sample",
+        },
         "units": {"s_per_sample": "s (2 views + masks)", "s_per_view": "s"},
         "variants": results,
         "skipped": skipped,
         "machine": {
-            "platform": platform.platform(), "cpus": os.cpu_count(),
-            "python": platform.python_version(), "mitsuba": mitsuba.__version__,
+            "platform": platform.platform(),
+            "cpus": os.cpu_count(),
+            "python": platform.python_version(),
+            "mitsuba": mitsuba.__version__,
             "DRJIT_LIBLLVM_PATH": os.environ.get("DRJIT_LIBLLVM_PATH"),
             "loadavg_before": [round(x, 2) for x in load_before],
             "loadavg_after": [round(x, 2) for x in os.getloadavg()],
@@ -121,8 +129,9 @@ def main() -> None:
     }
     if "scalar_rgb" in results:  # speed-up of each variant over the always-available fallback
         base = results["scalar_rgb"]["s_per_sample"]
-        report["speedup_vs_scalar"] = {v: round(base / r["s_per_sample"], 2)
-                                       for v, r in results.items()}
+        report["speedup_vs_scalar"] = {
+            v: round(base / r["s_per_sample"], 2) for v, r in results.items()
+        }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.out.with_suffix(".tmp")
     tmp.write_text(json.dumps(report, indent=2) + "\n")

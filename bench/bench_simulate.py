@@ -25,8 +25,11 @@ import numpy as np
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--frames", type=int, default=20, help="frames after the 6 lead-in frames")
-    ap.add_argument("--configs", default="vbd:5:5,style3d:5:5,style3d:2:5",
-                    help="solver:substeps:iterations, comma separated")
+    ap.add_argument(
+        "--configs",
+        default="vbd:5:5,style3d:5:5,style3d:2:5",
+        help="solver:substeps:iterations, comma separated",
+    )
     args = ap.parse_args()
 
     import warp as wp
@@ -56,25 +59,42 @@ def main() -> None:
             v = res.vertices
             ratio = [np.linalg.norm(np.subtract(*v[i][e.T]), axis=1) / rest for i in range(len(v))]
             inside = [float(inside_body(v[i], frames[i], body.faces).mean()) for i in range(len(v))]
-            results.append(dict(
-                **kw, seconds_per_frame=res.seconds["per_frame"], build_seconds=warm.seconds["build"],
-                valid_frames=int(res.valid.sum()), frames=len(frames),
-                max_inside_fraction=max(inside[lead_in:]),
-                max_mean_edge_ratio=float(max(r.mean() for r in ratio)),
-                max_edge_ratio=float(max(r.max() for r in ratio)),
-                reasons=sorted({r for r in res.reasons if r}), seconds=res.seconds,
-            ))
+            results.append(
+                dict(
+                    **kw,
+                    seconds_per_frame=res.seconds["per_frame"],
+                    build_seconds=warm.seconds["build"],
+                    valid_frames=int(res.valid.sum()),
+                    frames=len(frames),
+                    max_inside_fraction=max(inside[lead_in:]),
+                    max_mean_edge_ratio=float(max(r.mean() for r in ratio)),
+                    max_edge_ratio=float(max(r.max() for r in ratio)),
+                    reasons=sorted({r for r in res.reasons if r}),
+                    seconds=res.seconds,
+                )
+            )
         except Exception as ex:  # record why a solver could not run instead of losing the others
             results.append(dict(**kw, error=f"{type(ex).__name__}: {ex}"))
         print(json.dumps(results[-1], default=float), flush=True)
     out = dict(
-        benchmark="simulate", garment="tshirt", motion="walk", lead_in=lead_in,
-        vertices=int(len(template.vertices)), body_vertices=int(len(body.rest_vertices)),
-        device=default_device(), template_load_seconds=settle_s,
-        machine=dict(platform=platform.platform(), processor=platform.processor(),
-                     cpus=os.cpu_count(), python=platform.python_version(), warp=wp.__version__,
-                     load_average=os.getloadavg()),
-        results=results, timestamp=time.strftime("%Y-%m-%dT%H:%M:%S"),
+        benchmark="simulate",
+        garment="tshirt",
+        motion="walk",
+        lead_in=lead_in,
+        vertices=int(len(template.vertices)),
+        body_vertices=int(len(body.rest_vertices)),
+        device=default_device(),
+        template_load_seconds=settle_s,
+        machine=dict(
+            platform=platform.platform(),
+            processor=platform.processor(),
+            cpus=os.cpu_count(),
+            python=platform.python_version(),
+            warp=wp.__version__,
+            load_average=os.getloadavg(),
+        ),
+        results=results,
+        timestamp=time.strftime("%Y-%m-%dT%H:%M:%S"),
     )
     path = Path(__file__).parent / "results" / "simulate.json"
     path.parent.mkdir(parents=True, exist_ok=True)

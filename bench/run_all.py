@@ -41,8 +41,15 @@ def main() -> int:
         data = json.loads(path.read_text())
         rows: list[tuple[str, str]] = []
         flatten("", data.get("figures", data), rows)
-        lines += [f"## {path.stem}", "", f"machine: {data.get('machine', '?')}, date: {data.get('date', '?')}", ""]
-        lines += ["| figure | value |", "| --- | --- |"] + [f"| {k} | {v} |" for k, v in rows] + [""]
+        lines += [
+            f"## {path.stem}",
+            "",
+            f"machine: {data.get('machine', '?')}, date: {data.get('date', '?')}",
+            "",
+        ]
+        lines += (
+            ["| figure | value |", "| --- | --- |"] + [f"| {k} | {v} |" for k, v in rows] + [""]
+        )
     (RESULTS / "summary.md").write_text("\n".join(lines))
     print(f"summary: {RESULTS / 'summary.md'}")
     if failed:

@@ -16,3 +16,6 @@ num_workers: 0
 pin_memory: false
 in_memory: auto              # true | false (read lazily) | auto (memory below memory_limit_gb)
 memory_limit_gb: 4.0
+on_device: false             # hold the splits on the training device, batches drawn by index there
+augment: false               # on-device mask-aware kornia colour + affine jitter (paper rows: false)
+target_dtype: float16        # on-device training offsets (evaluation splits stay float32)

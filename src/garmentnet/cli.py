@@ -105,7 +105,9 @@ def _first_sweep_value(override, conf_dir) -> str | None:
         options = sorted(p.stem for p in group.glob("*.yaml")) if group.is_dir() else []
         matched = value.filter(options)
         if not matched:
-            _die(f"config: {override.input_line}: no option of group {override.key_or_group!r} matches")
+            _die(
+                f"config: {override.input_line}: no option of group {override.key_or_group!r} matches"
+            )
         return matched[0]
     return next(iter(override.sweep_string_iterator()), None)
 

@@ -74,6 +74,16 @@ class GarmentModule(L.LightningModule):
         std_mode: the normalizer's std mode; input, views, num_views: what is fed.
         media_every_n_epochs: TensorBoard images / mesh renders every n validation epochs (0: off).
         config: the resolved run config, kept for provenance (plain containers).
+
+    Speed options in the model config: ``model.channels_last`` (a constructor argument of every
+    registered model: NHWC weights and activations) and ``+model.compile=true`` (or a dict of
+    ``torch.compile`` kwargs; removed before the model is built; the compiled callable is kept
+    outside the module tree, so the state dict keys do not change). bf16 autocast is
+    Lightning's ``trainer.precision=bf16-mixed``.
+
+    A model with a PCA-initialised head (``net.pca_init_rank > 0``, the ``lowrank`` head) gets
+    the PCA basis of the training split's normalized offsets in :meth:`on_fit_start` (after a
+    checkpoint restore, and only once: the head records it in a buffer).
     """
 
     def __init__(
@@ -128,7 +138,15 @@ class GarmentModule(L.LightningModule):
         )
         n = int(num_vertices)
         self.out_dim = int(n_components) if space == "pca" else 3 * n
-        self.net = instantiate(model, out_dim=self.out_dim, _convert_="all")
+        model_kwargs = dict(model)
+        self.channels_last = bool(model_kwargs.get("channels_last", False))
+        compile_opts = model_kwargs.pop("compile", False)
+        self.net = instantiate(model_kwargs, out_dim=self.out_dim, _convert_="all")
+        self._forward_net = self.net
+        if compile_opts:
+            kwargs = compile_opts if isinstance(compile_opts, dict) else {}
+            # outside the module tree (object.__setattr__): state_dict keys stay "net.*"
+            object.__setattr__(self, "_forward_net", torch.compile(self.net, **kwargs))
         self.loss_fn = instantiate(loss, _convert_="all")
         self.normalizer = Normalizer(n, std_mode)
         self.pca = PCA(3 * n, int(n_components)) if space == "pca" else None
@@ -163,7 +181,7 @@ class GarmentModule(L.LightningModule):
     # -- prediction ------------------------------------------------------------------------------
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         """``(B, S, 3, 64, 64)`` -> raw network output ``(B, out_dim)``."""
-        return self.net(images)
+        return self._forward_net(images)
 
     def decode(self, out: torch.Tensor) -> torch.Tensor:
         """Raw output -> normalized offsets ``(B, 3n)``."""
@@ -206,6 +224,25 @@ class GarmentModule(L.LightningModule):
         return fields
 
     # -- Lightning -------------------------------------------------------------------------------
+    def on_fit_start(self) -> None:
+        self.init_head_from_data()
+
+    def init_head_from_data(self, dm=None) -> bool:
+        """Fit the training split's PCA (k = ``net.pca_init_rank`` components) and hand it to
+        ``net.init_from_pca``; a no-op for other heads and for an initialised head."""
+        rank = int(getattr(self.net, "pca_init_rank", 0) or 0)
+        if rank <= 0 or self.hparams.space != "full":
+            return False
+        if dm is None:
+            dm = getattr(self._trainer, "datamodule", None) if self._trainer is not None else None
+        if dm is None or not hasattr(dm, "fit_targets"):
+            log.warning("lowrank head: no datamodule to fit the PCA basis; random decoder init")
+            return False
+        _, pca = dm.fit_targets(std_mode=self.hparams.std_mode, space="pca", n_components=rank)
+        done = self.net.init_from_pca(pca.components, pca.mean, pca.explained_variance)
+        log.info("lowrank head initialised from %d PCA components: %s", pca.n_components, done)
+        return bool(done)
+
     def training_step(self, batch: dict, batch_idx: int) -> torch.Tensor:
         fields = self._fields(batch)
         total, parts = self.loss_fn(fields)

@@ -71,8 +71,11 @@ def test_dtypes_agree():
     rng = np.random.default_rng(1)
     img = rng.integers(0, 256, (90, 90, 3), dtype=np.uint8)
     ref = crop_resize(img, m)
-    for image, mask in [(img / 255.0, m.astype(np.uint8) * 255), (img, m.astype(np.uint8)),
-                        (img.astype(np.float32) / 255, m.astype(np.float32))]:
+    for image, mask in [
+        (img / 255.0, m.astype(np.uint8) * 255),
+        (img, m.astype(np.uint8)),
+        (img.astype(np.float32) / 255, m.astype(np.float32)),
+    ]:
         out = crop_resize(image, mask)
         assert np.abs(out[0].astype(int) - ref[0]).max() <= 1 and (out[1] == ref[1]).all()
 

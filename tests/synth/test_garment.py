@@ -75,8 +75,22 @@ def test_shrunken_body_lies_inside_the_body(male):
     # the vertices move inward (against their normals), by at most 35 % of their bone distance
     n = body_vertex_normals(body.vertices, body.faces)
     moved = small - body.vertices
-    torso = np.isin(body.dominant_bone(), [body.bone_names.index(b) for b in (
-        "Hips", "LowerBack", "Spine", "Spine1", "LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg")])
+    torso = np.isin(
+        body.dominant_bone(),
+        [
+            body.bone_names.index(b)
+            for b in (
+                "Hips",
+                "LowerBack",
+                "Spine",
+                "Spine1",
+                "LeftArm",
+                "RightArm",
+                "LeftUpLeg",
+                "RightUpLeg",
+            )
+        ],
+    )
     assert (np.einsum("ij,ij->i", n, moved)[torso] < 0).mean() > 0.99  # where garments are
     assert np.linalg.norm(moved, axis=1).max() < 0.1
     frames = fitting.grow_frames(small, body.vertices, 4, 2)
@@ -129,7 +143,9 @@ def test_user_mesh_goes_through_the_same_settle(male, tmp_path):
     v = np.stack([0.175 * np.cos(th).ravel(), -0.02 + 0.13 * np.sin(th).ravel(), z.ravel()], axis=1)
     i = np.arange(48 * 12).reshape(12, 48)
     a, b, c, d = i[:-1], np.roll(i, -1, axis=1)[:-1], i[1:], np.roll(i, -1, axis=1)[1:]
-    f = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)])
+    f = np.concatenate(
+        [np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)]
+    )
     path = tmp_path / "tube.obj"
     trimesh.Trimesh(v, f, process=False).export(path)
     assert inside_body(v, male.rest_vertices, male.faces).mean() > 0.05  # starts partly inside

@@ -27,8 +27,11 @@ def rough_shirt(body_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     faces = np.array(mesh.GetFaceVertexIndicesAttr().Get(), np.int32).reshape(-1, 3)
     v = np.stack([pts[:, 0], -pts[:, 2], pts[:, 1]], axis=1)
     height = body_v[:, 2].max()
-    torso = body_v[(body_v[:, 2] > 0.58 * height) & (body_v[:, 2] < 0.83 * height)
-                   & (np.abs(body_v[:, 0]) < 0.15)]
+    torso = body_v[
+        (body_v[:, 2] > 0.58 * height)
+        & (body_v[:, 2] < 0.83 * height)
+        & (np.abs(body_v[:, 0]) < 0.15)
+    ]
     centre = (v.min(0) + v.max(0)) / 2
     # loose enough that the reference body barely pokes through (it is not simulated)
     v = (v - centre) * [1.1, 1.3, 1.05]
@@ -55,8 +58,18 @@ def inputs(scene):
 
 
 def render(scene, cameras, light, color, variant="scalar_rgb", body_shift=0.0):
-    return R.render_views(scene["gv"], scene["gf"], scene["bv"] + body_shift, scene["bf"],
-                          cameras, light, color, resolution=RES, spp=SPP, variant=variant)
+    return R.render_views(
+        scene["gv"],
+        scene["gf"],
+        scene["bv"] + body_shift,
+        scene["bf"],
+        cameras,
+        light,
+        color,
+        resolution=RES,
+        spp=SPP,
+        variant=variant,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -139,14 +152,18 @@ def test_bad_input_raises(scene, inputs):
     cams, light = inputs
     args = scene["gv"], scene["gf"], scene["bv"], scene["bf"], cams, light, RED
     bad = {  # argument position -> (bad value, what the one-line message names)
-        0: (scene["gv"][:, :2], "garment vertices"), 1: (scene["gf"] + len(scene["gv"]), "index"),
-        4: (cams[:, :9], "cameras"), 5: (np.r_[light[:2], -0.5, 3.0], "horizon"),
-        6: (np.array([2.0, 0, 0]), "color"), 3: (scene["bf"][:, :2], "body faces"),
+        0: (scene["gv"][:, :2], "garment vertices"),
+        1: (scene["gf"] + len(scene["gv"]), "index"),
+        4: (cams[:, :9], "cameras"),
+        5: (np.r_[light[:2], -0.5, 3.0], "horizon"),
+        6: (np.array([2.0, 0, 0]), "color"),
+        3: (scene["bf"][:, :2], "body faces"),
     }
     for i, (value, message) in bad.items():
         with pytest.raises(R.RenderError, match=message):
-            R.render_views(*(value if j == i else a for j, a in enumerate(args)),
-                           variant="scalar_rgb")
+            R.render_views(
+                *(value if j == i else a for j, a in enumerate(args)), variant="scalar_rgb"
+            )
     with pytest.raises(R.RenderError, match="turbidity"):
         R.render_views(*args[:5], np.r_[light[:3], 20.0], RED, variant="scalar_rgb")
     with pytest.raises(R.RenderError, match="not built"):
@@ -175,14 +192,29 @@ def test_contact_sheet_of_a_rendered_dataset(scene, inputs, red, tmp_path):
 
     crops = [crop_resize(red[0][v], red[1][v]) for v in range(2)]
     gv, bv = scene["gv"] - scene["root"][:3, 3], scene["bv"] - scene["root"][:3, 3]
-    one = {"images": np.stack([c[0] for c in crops]), "masks": np.stack([c[1] for c in crops]),
-           "garment": gv, "body_vertices": bv, "body_closest": cKDTree(bv).query(gv)[1],
-           "camera": inputs[0], "light": np.stack([inputs[1]] * 2), "color": np.stack([RED] * 2),
-           "root": scene["root"], "sequence": 0, "frame": 0, "body_id": 0, "motion_id": 0}
+    one = {
+        "images": np.stack([c[0] for c in crops]),
+        "masks": np.stack([c[1] for c in crops]),
+        "garment": gv,
+        "body_vertices": bv,
+        "body_closest": cKDTree(bv).query(gv)[1],
+        "camera": inputs[0],
+        "light": np.stack([inputs[1]] * 2),
+        "color": np.stack([RED] * 2),
+        "root": scene["root"],
+        "sequence": 0,
+        "frame": 0,
+        "body_id": 0,
+        "motion_id": 0,
+    }
     arrays = {k: np.stack([np.asarray(v)] * 3) for k, v in one.items()}
     arrays["frame"] = np.arange(3)
-    template = {"vertices": gv, "faces": scene["gf"], "body_vertices": bv,
-                "body_faces": scene["bf"]}
+    template = {
+        "vertices": gv,
+        "faces": scene["gf"],
+        "body_vertices": bv,
+        "body_faces": scene["bf"],
+    }
     writer = DatasetWriter(tmp_path / "ds", garment="tshirt", template=template)
     writer.write_shard("s0", arrays)
     writer.finalize()

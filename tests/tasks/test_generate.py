@@ -51,7 +51,9 @@ def test_tiny_preset_is_valid_and_physical(which, request):
     assert ((images.max(-1) > 0) <= (masks > 0)).all()
     assert np.isfinite(garment).all()
     # cloth keeps its edge lengths, stays outside the body (Eq. 5) and really moves
-    ratio = edge_lengths(garment, t["faces"]).mean(1) / edge_lengths(t["vertices"], t["faces"]).mean()
+    ratio = (
+        edge_lengths(garment, t["faces"]).mean(1) / edge_lengths(t["vertices"], t["faces"]).mean()
+    )
     assert np.abs(ratio - 1).max() < 0.10
     for i in range(len(ds)):
         inside = inside_body(garment[i], body[i], t["body_faces"])
@@ -85,7 +87,13 @@ def test_validate_detects_corruption(tiny_dataset, tmp_path):
 @pytest.mark.slow
 def test_killed_generation_resumes_to_a_valid_dataset(tmp_path):
     out = tmp_path / "ds"
-    args = [sys.executable, str(REPO / "generate.py"), "progress=false", "size=tiny", f"out_dir={out}"]
+    args = [
+        sys.executable,
+        str(REPO / "generate.py"),
+        "progress=false",
+        "size=tiny",
+        f"out_dir={out}",
+    ]
     proc = subprocess.Popen(args, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     # kill at a random moment after the first shard has started (or finished) being written
     deadline = time.time() + 600
@@ -108,7 +116,12 @@ def test_killed_generation_resumes_to_a_valid_dataset(tmp_path):
 def test_two_joblib_jobs_make_one_dataset(tmp_path):
     out = tmp_path / "ds"
     done = run_generate(
-        "-m", "size=tiny", f"out_dir={out}", "jobs=2", "job=0,1", "hydra/launcher=joblib",
+        "-m",
+        "size=tiny",
+        f"out_dir={out}",
+        "jobs=2",
+        "job=0,1",
+        "hydra/launcher=joblib",
         f"hydra.sweep.dir={tmp_path / 'sweep'}",
     )
     assert done.returncode == 0, done.stderr[-2000:]

@@ -6,6 +6,13 @@ holds a seeded ``val_fraction`` of the *training* samples out for model selectio
 so the test split stays unseen until ``evaluate.py``; ``val="test"`` validates on the test
 split itself (what a paper table without a val split effectively does; optimistic).
 
+On-device data (``on_device=True``): each split is held as tensors on the training device
+(:class:`~garmentnet.data.device_batches.DeviceBatches`: uint8 images, fp16 training offsets,
+fp32 evaluation offsets) and batches are drawn by index there — no workers, no collate, no
+host -> device copies; ``augment`` (off by default) runs mask-aware kornia augmentation on the
+device for the training split. On a CPU it is the fastest in-memory path. The DataLoader path
+stays for data that does not fit.
+
 Target statistics (:meth:`GarmentDataModule.fit_targets`) — the offset normalization and, for
 ``space="pca"``, the PCA basis — are fitted on the training samples only, streaming in blocks.
 """
@@ -70,6 +77,11 @@ class GarmentDataModule(L.LightningDataModule):
         split, test_fraction, val, val_fraction, seed: see the module docstring.
         in_memory: ``True``, ``False`` (read lazily per item) or ``"auto"`` (memory when the
             samples take less than ``memory_limit_gb``).
+        on_device: hold the splits on the training device and draw batches there.
+        augment: ``False`` | ``True`` | dict of :class:`~garmentnet.data.augment.DeviceAugment`
+            kwargs (training split; the on-device path only).
+        target_dtype: dtype of the training split's on-device offsets (``float16``).
+        device: device for ``on_device`` (``None``: the trainer's root device, else CPU).
     """
 
     def __init__(
@@ -91,6 +103,10 @@ class GarmentDataModule(L.LightningDataModule):
         pin_memory: bool = False,
         in_memory: bool | str = "auto",
         memory_limit_gb: float = 4.0,
+        on_device: bool = False,
+        augment: bool | dict = False,
+        target_dtype: str = "float16",
+        device: str | None = None,
     ) -> None:
         super().__init__()
         self.root = Path(str(root)).expanduser()
@@ -109,6 +125,11 @@ class GarmentDataModule(L.LightningDataModule):
         self.pin_memory = bool(pin_memory)
         self.in_memory = in_memory
         self.memory_limit_gb = float(memory_limit_gb)
+        self.on_device = bool(on_device)
+        self.augment = augment
+        self.target_dtype = str(target_dtype)
+        self.device = device
+        self.device_batches: dict = {}
         self.ds: Dataset | None = None
         self.indices: dict[str, np.ndarray] = {}
         self.datasets: dict[str, GarmentDataset] = {}
@@ -200,13 +221,49 @@ class GarmentDataModule(L.LightningDataModule):
             drop_last=False,
         )
 
-    def train_dataloader(self) -> DataLoader:
+    def _device(self):
+        import torch
+
+        if self.device is not None:
+            return torch.device(self.device)
+        trainer = getattr(self, "trainer", None)
+        if trainer is not None:
+            return trainer.strategy.root_device
+        return torch.device("cpu")
+
+    def _device_batches(self, name: str, *, shuffle: bool, batch_size: int):
+        from .augment import make_augment
+        from .device_batches import DeviceBatches
+
+        device = self._device()
+        key = (name, str(device))
+        if key not in self.device_batches:
+            train = name == "train"
+            self.device_batches[key] = DeviceBatches(
+                self._make(name),
+                batch_size=batch_size,
+                shuffle=shuffle,
+                device=device,
+                target_dtype=self.target_dtype if train else "float32",
+                augment=make_augment(self.augment, input=self.input) if train else None,
+                seed=self.seed,
+            )
+            log.info("%s split on %s: %.1f MB", name, device, self.device_batches[key].nbytes / 1e6)
+        return self.device_batches[key]
+
+    def train_dataloader(self):
+        if self.on_device:
+            return self._device_batches("train", shuffle=True, batch_size=self.batch_size)
         return self._loader("train", shuffle=True, batch_size=self.batch_size)
 
-    def val_dataloader(self) -> DataLoader:
+    def val_dataloader(self):
+        if self.on_device:
+            return self._device_batches("val", shuffle=False, batch_size=self.eval_batch_size)
         return self._loader("val", shuffle=False, batch_size=self.eval_batch_size)
 
-    def test_dataloader(self) -> DataLoader:
+    def test_dataloader(self):
+        if self.on_device:
+            return self._device_batches("test", shuffle=False, batch_size=self.eval_batch_size)
         return self._loader("test", shuffle=False, batch_size=self.eval_batch_size)
 
     # -- statistics of the training split --------------------------------------------------------

@@ -179,11 +179,15 @@ def open_dataset(root: str | os.PathLike) -> Dataset:
         raise DatasetError(f"{root}: dataset directory does not exist")
     manifest_path = root / MANIFEST
     if not manifest_path.is_file():
-        raise DatasetError(f"{manifest_path}: missing (not a garmentnet dataset, or never finalized)")
+        raise DatasetError(
+            f"{manifest_path}: missing (not a garmentnet dataset, or never finalized)"
+        )
     try:
         manifest = json.loads(manifest_path.read_text())
     except json.JSONDecodeError as err:
-        raise DatasetError(f"{manifest_path}: not valid JSON ({err.msg}, line {err.lineno})") from None
+        raise DatasetError(
+            f"{manifest_path}: not valid JSON ({err.msg}, line {err.lineno})"
+        ) from None
     version = manifest.get("format_version")
     if version != FORMAT_VERSION:
         raise DatasetError(
@@ -200,7 +204,9 @@ def open_dataset(root: str | os.PathLike) -> Dataset:
         groups.append(_open_zarr_group(path, "r"))
     arrays = {}
     for name in ARRAY_SPEC:
-        missing = [s["id"] for s, g in zip(manifest["shards"], groups, strict=True) if name not in g]
+        missing = [
+            s["id"] for s, g in zip(manifest["shards"], groups, strict=True) if name not in g
+        ]
         if missing:
             raise DatasetError(f"{root / SHARDS / missing[0]}: array {name!r} missing")
         arrays[name] = ShardedArray([g[name] for g in groups])
@@ -234,7 +240,9 @@ def validate(root: str | os.PathLike, *, checksums: bool = True) -> Dataset:
     if t["body_faces"].max() >= nb:
         raise DatasetError(f"{ds.root / TEMPLATE}: body face indices outside [0, {nb})")
     counts = ds.manifest.get("template", {})
-    if counts and (counts.get("num_vertices") != n or counts.get("faces_hash") != faces_hash(t["faces"])):
+    if counts and (
+        counts.get("num_vertices") != n or counts.get("faces_hash") != faces_hash(t["faces"])
+    ):
         raise DatasetError(f"{ds.root / MANIFEST}: template counts/hash disagree with template.npz")
     dims = {"V": len(ds.manifest["views"]), "n": n, "nb": nb}
     total = 0
@@ -319,7 +327,10 @@ class DatasetWriter:
         template_path = self.root / TEMPLATE
         if manifest_path.is_file():
             manifest = json.loads(manifest_path.read_text())
-            if manifest.get("format_version") != FORMAT_VERSION or manifest.get("garment") != self.garment:
+            if (
+                manifest.get("format_version") != FORMAT_VERSION
+                or manifest.get("garment") != self.garment
+            ):
                 raise DatasetError(
                     f"{self.root}: holds another dataset (garment {manifest.get('garment')!r}, "
                     f"format {manifest.get('format_version')!r}); choose another out_dir"
@@ -352,7 +363,11 @@ class DatasetWriter:
     ) -> Path:
         """Write all per-sample arrays of one shard atomically. ``meta`` may hold ``timings``
         (stage -> seconds), ``rejected`` (reason -> count) and anything else JSON-serializable."""
-        n, nb, views = len(self.template["vertices"]), len(self.template["body_vertices"]), len(self.views)
+        n, nb, views = (
+            len(self.template["vertices"]),
+            len(self.template["body_vertices"]),
+            len(self.views),
+        )
         dims = {"V": views, "n": n, "nb": nb}
         size = None
         for name, (_, trailing) in ARRAY_SPEC.items():
@@ -362,7 +377,9 @@ class DatasetWriter:
             size = arr.shape[0] if size is None else size
             expect = (size, *_resolve_shape(trailing, dims))
             if arr.shape != expect:
-                raise DatasetError(f"shard {shard_id}: {name} has shape {arr.shape}, expected {expect}")
+                raise DatasetError(
+                    f"shard {shard_id}: {name} has shape {arr.shape}, expected {expect}"
+                )
         if size == 0:
             raise DatasetError(f"shard {shard_id}: no samples")
         final = self.shard_path(shard_id)

@@ -17,7 +17,11 @@ import cv2
 import numpy as np
 
 __all__ = [
-    "EmptyMaskError", "PreprocessError", "crop_resize", "crop_resize_batch", "crop_window",
+    "EmptyMaskError",
+    "PreprocessError",
+    "crop_resize",
+    "crop_resize_batch",
+    "crop_window",
 ]
 
 
@@ -75,7 +79,7 @@ def _window(a: np.ndarray, top: int, left: int, side: int) -> np.ndarray:
     out = np.zeros((side, side, *a.shape[2:]), dtype=a.dtype)
     h, w = a.shape[:2]
     y0, x0, y1, x1 = max(top, 0), max(left, 0), min(top + side, h), min(left + side, w)
-    out[y0 - top:y1 - top, x0 - left:x1 - left] = a[y0:y1, x0:x1]
+    out[y0 - top : y1 - top, x0 - left : x1 - left] = a[y0:y1, x0:x1]
     return out
 
 
@@ -117,6 +121,7 @@ def crop_resize_batch(
     images, masks = np.asarray(images), np.asarray(masks)
     if images.ndim != 4 or masks.ndim != 3 or len(images) != len(masks):
         raise PreprocessError(
-            f"need images (V, H, W, 3) and masks (V, H, W), got {images.shape} and {masks.shape}")
+            f"need images (V, H, W, 3) and masks (V, H, W), got {images.shape} and {masks.shape}"
+        )
     pairs = [crop_resize(i, m, size=size, pad=pad) for i, m in zip(images, masks, strict=True)]
     return np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 from torch import nn
 
+from .compact import LowRankHead, PCAInitMixin
 from .fire import Fire
-from .fusion import POOLINGS, ChannelConcatRegressor, LateFusionRegressor
+from .fusion import POOLINGS, TOWER_MODES, ChannelConcatRegressor, LateFusionRegressor
 from .squeezenet import (
     FEATURE_CHANNELS,
     FEATURE_SIZE,
@@ -35,9 +36,12 @@ __all__ = [
     "IMAGE_SIZE",
     "MODELS",
     "POOLINGS",
+    "TOWER_MODES",
     "ChannelConcatRegressor",
     "Fire",
     "LateFusionRegressor",
+    "LowRankHead",
+    "PCAInitMixin",
     "SqueezeNetRegressor",
     "SqueezeNetTrunk",
     "count_parameters",

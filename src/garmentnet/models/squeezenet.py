@@ -19,6 +19,9 @@ coefficients); dropout sits between the conv part and the dense layer:
   of it is the dense layer, so the model size is a property of the head, not of SqueezeNet.
 - ``pooled`` (compact): global average pooling to 512 features, then one dense layer
   (10.9 M parameters = 44 MB for 19308 outputs).
+- ``lowrank`` (compact full space, :mod:`~garmentnet.models.compact`): 1×1 reduction, a k-dim
+  code and a decoder initialised from the PCA basis of the training targets (k = 512:
+  10.4 M parameters, 41.6 MB with the trunk).
 
 Sizes are reported in decimal megabytes (1 MB = 10**6 bytes), the convention under which the
 design notes' 158.9 M parameters come to 636 MB. See :func:`size_mb`.
@@ -29,6 +32,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from .compact import PCAInitMixin
 from .fire import Fire
 
 __all__ = [
@@ -47,7 +51,7 @@ __all__ = [
 IMAGE_SIZE = 64  # input side length the trunk is built for
 FEATURE_CHANNELS = 512  # channels of the last conv layer
 FEATURE_SIZE = 4  # spatial side of the last conv layer for a 64×64 input
-HEADS = ("flatten", "pooled")
+HEADS = ("flatten", "pooled", "lowrank")
 
 
 def check_images(x: torch.Tensor, *, views: int, channels: int, name: str) -> None:
@@ -98,11 +102,14 @@ class SqueezeNetTrunk(nn.Module):
         return self.features(x)
 
 
-def make_head(kind: str, in_channels: int, out_dim: int, *, dropout: float = 0.5) -> nn.Sequential:
+def make_head(
+    kind: str, in_channels: int, out_dim: int, *, dropout: float = 0.5, rank: int = 512
+) -> nn.Module:
     """Dense head on a ``(B, in_channels, 4, 4)`` feature map -> ``(B, out_dim)``.
 
     ``flatten`` feeds all ``in_channels·16`` activations to the dense layer (the paper);
-    ``pooled`` averages over space first (``in_channels`` inputs).
+    ``pooled`` averages over space first (``in_channels`` inputs); ``lowrank`` is
+    :class:`~garmentnet.models.compact.LowRankHead` with a ``rank``-dim code.
     """
     if kind not in HEADS:
         raise ValueError(f"head must be one of {HEADS}, got {kind!r}")
@@ -110,6 +117,10 @@ def make_head(kind: str, in_channels: int, out_dim: int, *, dropout: float = 0.5
         raise ValueError(f"out_dim must be positive, got {out_dim}")
     if not 0.0 <= dropout < 1.0:
         raise ValueError(f"dropout must be in [0, 1), got {dropout}")
+    if kind == "lowrank":
+        from .compact import LowRankHead
+
+        return LowRankHead(in_channels, out_dim, rank=rank, dropout=dropout)
     if kind == "flatten":
         return nn.Sequential(
             nn.Flatten(1),
@@ -124,14 +135,16 @@ def make_head(kind: str, in_channels: int, out_dim: int, *, dropout: float = 0.5
     )
 
 
-class SqueezeNetRegressor(nn.Module):
+class SqueezeNetRegressor(PCAInitMixin, nn.Module):
     """Single-view image -> ``out_dim`` regressor (vertex coordinates or PCA coefficients).
 
     Args:
         out_dim: number of outputs, e.g. 3·n vertices or l PCA coefficients.
         in_channels: image channels (3 for RGB, 1 for a silhouette, 3·S for early fusion).
-        head: ``"flatten"`` (paper) or ``"pooled"`` (compact).
+        head: ``"flatten"`` (paper), ``"pooled"`` or ``"lowrank"`` (compact).
         dropout: dropout probability between the conv part and the dense layer.
+        rank: code size of the ``lowrank`` head (ignored by the others).
+        channels_last: store the weights NHWC (conv activations follow), often faster.
 
     Shape:
         x: ``(B, 1, in_channels, 64, 64)`` float -> ``(B, out_dim)``.
@@ -140,14 +153,23 @@ class SqueezeNetRegressor(nn.Module):
     views = 1
 
     def __init__(
-        self, out_dim: int, *, in_channels: int = 3, head: str = "flatten", dropout: float = 0.5
+        self,
+        out_dim: int,
+        *,
+        in_channels: int = 3,
+        head: str = "flatten",
+        dropout: float = 0.5,
+        rank: int = 512,
+        channels_last: bool = False,
     ) -> None:
         super().__init__()
         self.out_dim = out_dim
         self.in_channels = in_channels
         self.head_kind = head
         self.trunk = SqueezeNetTrunk(in_channels)
-        self.head = make_head(head, self.trunk.out_channels, out_dim, dropout=dropout)
+        self.head = make_head(head, self.trunk.out_channels, out_dim, dropout=dropout, rank=rank)
+        if channels_last:
+            self.to(memory_format=torch.channels_last)
 
     def forward_features(self, x: torch.Tensor) -> torch.Tensor:
         """``(B, 1, C, 64, 64) -> (B, 512, 4, 4)``: the last conv layer's output."""

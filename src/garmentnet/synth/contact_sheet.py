@@ -41,8 +41,14 @@ def shade_mesh(ax, vertices: np.ndarray, faces: np.ndarray, color=(0.6, 0.6, 0.6
     lambert = np.abs(normals @ _LIGHT)  # two-sided: the inside of the cloth is lit too
     order = np.argsort(-tri[:, :, 1].mean(1))
     shade = (0.25 + 0.75 * lambert[order])[:, None] * np.asarray(color)[None]
-    ax.add_collection(PolyCollection(tri[order][:, :, [0, 2]], facecolors=np.clip(shade, 0, 1),
-                                     edgecolors="none", antialiased=False))
+    ax.add_collection(
+        PolyCollection(
+            tri[order][:, :, [0, 2]],
+            facecolors=np.clip(shade, 0, 1),
+            edgecolors="none",
+            antialiased=False,
+        )
+    )
     lo, hi = vertices[:, [0, 2]].min(0), vertices[:, [0, 2]].max(0)
     half = 0.55 * (hi - lo).max()
     mid = (lo + hi) / 2
@@ -51,8 +57,9 @@ def shade_mesh(ax, vertices: np.ndarray, faces: np.ndarray, color=(0.6, 0.6, 0.6
     ax.set_aspect("equal")
 
 
-def contact_sheet(dataset: str | os.PathLike | Dataset, out_png: str | os.PathLike, *,
-                  n: int = 16, seed: int = 0) -> Path:
+def contact_sheet(
+    dataset: str | os.PathLike | Dataset, out_png: str | os.PathLike, *, n: int = 16, seed: int = 0
+) -> Path:
     """Write a grid of ``min(n, len(dataset))`` random samples to ``out_png`` (atomically:
     a temporary name in the same directory, then a rename). Returns the PNG's path."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -63,8 +70,10 @@ def contact_sheet(dataset: str | os.PathLike | Dataset, out_png: str | os.PathLi
         raise ValueError(f"n must be >= 1, got {n}")
     count = min(n, len(ds))
     idx = np.sort(np.random.default_rng(seed).choice(len(ds), size=count, replace=False))
-    arrays = {k: ds.arrays[k].take(idx)
-              for k in ("images", "masks", "garment", "color", "sequence", "frame")}
+    arrays = {
+        k: ds.arrays[k].take(idx)
+        for k in ("images", "masks", "garment", "color", "sequence", "frame")
+    }
     faces = ds.template["faces"]
     views = list(ds.manifest.get("views", [f"view{v}" for v in range(arrays["images"].shape[1])]))
     per = 2 * len(views) + 1  # image + mask per view, then the mesh
@@ -73,8 +82,16 @@ def contact_sheet(dataset: str | os.PathLike | Dataset, out_png: str | os.PathLi
     height = 1.2 * rows + 0.3  # inches: a title row per sample row, and the sheet's title
     fig = Figure(figsize=(1.05 * per * cols, height), dpi=100)
     FigureCanvasAgg(fig)
-    grid = fig.add_gridspec(rows, cols * per, wspace=0.05, hspace=0.25, left=0.005, right=0.995,
-                            bottom=0.01, top=1 - 0.35 / height)
+    grid = fig.add_gridspec(
+        rows,
+        cols * per,
+        wspace=0.05,
+        hspace=0.25,
+        left=0.005,
+        right=0.995,
+        bottom=0.01,
+        top=1 - 0.35 / height,
+    )
     for k in range(count):
         r, c0 = divmod(k, cols)
         c0 *= per
@@ -92,8 +109,11 @@ def contact_sheet(dataset: str | os.PathLike | Dataset, out_png: str | os.PathLi
         shade_mesh(ax, arrays["garment"][k], faces, _srgb(arrays["color"][k, 0]))
         ax.set_axis_off()
         ax.set_title("mesh" if r == 0 else "", fontsize=6)
-    fig.suptitle(f"{ds.root.name}: {ds.manifest.get('garment', '?')}, {count} of {len(ds)} "
-                 f"samples (seed {seed})", fontsize=8)
+    fig.suptitle(
+        f"{ds.root.name}: {ds.manifest.get('garment', '?')}, {count} of {len(ds)} "
+        f"samples (seed {seed})",
+        fontsize=8,
+    )
     out = Path(out_png)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.{uuid.uuid4().hex[:8]}.tmp")

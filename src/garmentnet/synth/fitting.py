@@ -28,11 +28,32 @@ from scipy.spatial import ConvexHull, cKDTree
 
 from garmentnet.geometry.proximity import body_vertex_normals
 
-__all__ = ["FitReport", "SkinnedBody", "align_to_body", "boundary_loops", "fit_to_body", "grow_frames",
-           "push_out", "settle", "shrink_body"]
+__all__ = [
+    "FitReport",
+    "SkinnedBody",
+    "align_to_body",
+    "boundary_loops",
+    "fit_to_body",
+    "grow_frames",
+    "push_out",
+    "settle",
+    "shrink_body",
+]
 
-_TORSO_BONES = ("Hips", "LHipJoint", "RHipJoint", "LowerBack", "Spine", "Spine1", "Neck", "Neck1",
-                "LeftShoulder", "RightShoulder", "LeftUpLeg", "RightUpLeg")
+_TORSO_BONES = (
+    "Hips",
+    "LHipJoint",
+    "RHipJoint",
+    "LowerBack",
+    "Spine",
+    "Spine1",
+    "Neck",
+    "Neck1",
+    "LeftShoulder",
+    "RightShoulder",
+    "LeftUpLeg",
+    "RightUpLeg",
+)
 
 
 @dataclass(frozen=True)
@@ -49,9 +70,15 @@ class SkinnedBody:
 
     @classmethod
     def from_body(cls, body) -> SkinnedBody:
-        return cls(np.asarray(body.rest_vertices, np.float64), np.asarray(body.faces, np.int64),
-                   np.asarray(body.rest_joints, np.float64), tuple(body.bone_names), tuple(body.parents),
-                   np.asarray(body.skin_indices), np.asarray(body.skin_weights, np.float64))
+        return cls(
+            np.asarray(body.rest_vertices, np.float64),
+            np.asarray(body.faces, np.int64),
+            np.asarray(body.rest_joints, np.float64),
+            tuple(body.bone_names),
+            tuple(body.parents),
+            np.asarray(body.skin_indices),
+            np.asarray(body.skin_weights, np.float64),
+        )
 
     def joint(self, name: str) -> np.ndarray:
         return self.joints[self.bone_names.index(name)]
@@ -168,8 +195,13 @@ def _slices(x: np.ndarray, zs: np.ndarray, h: float = 0.006) -> tuple[np.ndarray
 
 
 def align_to_body(
-    v: np.ndarray, faces: np.ndarray, body: SkinnedBody, *, ease: float = 1.04,
-    scale_range: tuple[float, float] = (0.9, 1.25), centre: float = 0.5,
+    v: np.ndarray,
+    faces: np.ndarray,
+    body: SkinnedBody,
+    *,
+    ease: float = 1.04,
+    scale_range: tuple[float, float] = (0.9, 1.25),
+    centre: float = 0.5,
 ) -> tuple[np.ndarray, float, tuple]:
     """Align a top with a neck, a hem and sleeves to ``body``. Returns (aligned (n, 3), scale,
     sleeve rotation angles in degrees).
@@ -188,7 +220,9 @@ def align_to_body(
     neck = int(np.argmax(centres[:, 2]))
     hem = int(np.argmin(centres[:, 2]))
     cx = float(centres[neck, 0])
-    cuffs = [i for i in range(len(loops)) if i not in (neck, hem) and abs(centres[i, 0] - cx) > 0.08]
+    cuffs = [
+        i for i in range(len(loops)) if i not in (neck, hem) and abs(centres[i, 0] - cx) > 0.08
+    ]
     if neck == hem or len(cuffs) != 2 or len(loops) != 4:
         return v.copy(), 1.0, ()  # not a T-shirt-like top: the caller placed it on the body
 
@@ -236,8 +270,10 @@ def align_to_body(
     # depth offset: the fewest torso vertices inside the body, nearest the slice estimate
     inside = _Inside(bv, body.faces)
     sel = x[:, 2] < b_sh - 0.1
-    best = min((inside(x[sel] + [0.0, dy, 0.0])[0].mean() + 0.2 * abs(dy), dy)
-               for dy in np.arange(-0.04, 0.0401, 0.005))
+    best = min(
+        (inside(x[sel] + [0.0, dy, 0.0])[0].mean() + 0.2 * abs(dy), dy)
+        for dy in np.arange(-0.04, 0.0401, 0.005)
+    )
     x[:, 1] += best[1]
     s = float(np.cbrt(sxy[0] * sxy[1] * s))
 
@@ -251,8 +287,11 @@ def align_to_body(
         pts = x[loops[c]]
         cc = pts.mean(0)
         side = 1.0 if cc[0] > 0 else -1.0
-        arms = [(a, a.replace("Arm", "ForeArm")) for a in ("LeftArm", "RightArm")
-                if a in body.bone_names and a.replace("Arm", "ForeArm") in body.bone_names]
+        arms = [
+            (a, a.replace("Arm", "ForeArm"))
+            for a in ("LeftArm", "RightArm")
+            if a in body.bone_names and a.replace("Arm", "ForeArm") in body.bone_names
+        ]
         arms = [(body.joint(a), body.joint(b)) for a, b in arms if body.joint(a)[0] * side > 0]
         if not arms:
             continue
@@ -286,8 +325,15 @@ def _laplacian(n: int, faces: np.ndarray) -> sp.csr_matrix:
     return sp.diags(np.asarray(a.sum(1)).ravel()) - a
 
 
-def push_out(x: np.ndarray, faces: np.ndarray, inside: _Inside, *, offset: float = 0.003,
-             stiffness: float = 2.0, rounds: int = 20) -> np.ndarray:
+def push_out(
+    x: np.ndarray,
+    faces: np.ndarray,
+    inside: _Inside,
+    *,
+    offset: float = 0.003,
+    stiffness: float = 2.0,
+    rounds: int = 20,
+) -> np.ndarray:
     """Move inside vertices out along the body normal, spreading the move smoothly (n, 3)."""
     lap = _laplacian(len(x), faces)
     x = np.array(x, np.float64)
@@ -305,13 +351,28 @@ def push_out(x: np.ndarray, faces: np.ndarray, inside: _Inside, *, offset: float
 
 
 def _edge_ratio(x: np.ndarray, rest: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    e = np.unique(np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1), axis=0)
-    return np.linalg.norm(x[e[:, 0]] - x[e[:, 1]], axis=1) / np.linalg.norm(rest[e[:, 0]] - rest[e[:, 1]], axis=1)
+    e = np.unique(
+        np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1),
+        axis=0,
+    )
+    return np.linalg.norm(x[e[:, 0]] - x[e[:, 1]], axis=1) / np.linalg.norm(
+        rest[e[:, 0]] - rest[e[:, 1]], axis=1
+    )
 
 
-def settle(rest: np.ndarray, faces: np.ndarray, body: SkinnedBody, *, grow: int = 16, hold: int = 4,
-           shrink: float = 0.65, gravity: float = 0.0, device: str | None = None, params=None,
-           report: FitReport | None = None) -> np.ndarray:
+def settle(
+    rest: np.ndarray,
+    faces: np.ndarray,
+    body: SkinnedBody,
+    *,
+    grow: int = 16,
+    hold: int = 4,
+    shrink: float = 0.65,
+    gravity: float = 0.0,
+    device: str | None = None,
+    params=None,
+    report: FitReport | None = None,
+) -> np.ndarray:
     """Settle ``rest`` (n, 3) on ``body`` growing from a shrunken copy; returns (n, 3) float32.
 
     ``gravity`` scales gravity during the hold frames (0 by default: with VBD at 5 substeps x 5
@@ -325,7 +386,9 @@ def settle(rest: np.ndarray, faces: np.ndarray, body: SkinnedBody, *, grow: int 
     report.inside_shrunk = float(_Inside(small, body.faces)(rest)[0].mean())
     frames = grow_frames(small, body.vertices, grow, hold)
     p = params or ClothParams(gravity=-9.81)  # scaled per frame by gravity_scale below
-    sim = ClothSim(rest, faces, small, body.faces, substeps=5, iterations=5, device=device, params=p)
+    sim = ClothSim(
+        rest, faces, small, body.faces, substeps=5, iterations=5, device=device, params=p
+    )
     g = np.r_[np.zeros(grow + 1), np.full(hold, gravity)]  # the body grows without gravity
     out, report.seconds_per_frame = sim.run(rest, frames, gravity_scale=g)
     final = out[-1].astype(np.float64)
@@ -343,9 +406,17 @@ def settle(rest: np.ndarray, faces: np.ndarray, body: SkinnedBody, *, grow: int 
     return final.astype(np.float32)
 
 
-def fit_to_body(v: np.ndarray, faces: np.ndarray, body: SkinnedBody, *, align: bool = True,
-                grow: int = 16, hold: int = 4, device: str | None = None,
-                report: FitReport | None = None) -> np.ndarray:
+def fit_to_body(
+    v: np.ndarray,
+    faces: np.ndarray,
+    body: SkinnedBody,
+    *,
+    align: bool = True,
+    grow: int = 16,
+    hold: int = 4,
+    device: str | None = None,
+    report: FitReport | None = None,
+) -> np.ndarray:
     """Align (optionally) and settle ``v`` on ``body``; returns the settled (n, 3) float32."""
     report = report if report is not None else FitReport()
     if align:

@@ -26,8 +26,14 @@ import numpy as np
 
 from garmentnet.synth import fitting
 
-__all__ = ["BUILTIN_TEMPLATES", "GarmentError", "GarmentTemplate", "check_manifold",
-           "load_template", "read_mesh"]
+__all__ = [
+    "BUILTIN_TEMPLATES",
+    "GarmentError",
+    "GarmentTemplate",
+    "check_manifold",
+    "load_template",
+    "read_mesh",
+]
 
 BUILTIN_TEMPLATES = ("tshirt", "dress")
 _FIT_VERSION = "fit-v4-grow"  # bump when fitting/settling changes, to invalidate caches
@@ -133,7 +139,9 @@ def _body_arrays(body) -> tuple[np.ndarray, np.ndarray]:
         bv, bf = body
     bv, bf = np.asarray(bv, np.float64), np.asarray(bf, np.int64)
     if bv.ndim != 2 or bv.shape[1] != 3 or bf.ndim != 2 or bf.shape[1] != 3:
-        raise GarmentError(f"body: expected vertices (nb, 3) and faces (mb, 3), got {bv.shape}, {bf.shape}")
+        raise GarmentError(
+            f"body: expected vertices (nb, 3) and faces (mb, 3), got {bv.shape}, {bf.shape}"
+        )
     return bv, bf
 
 
@@ -147,21 +155,29 @@ def _source(name_or_path: str | Path, body) -> tuple[str, np.ndarray, np.ndarray
         try:
             from garmentnet.synth.dress import make_dress
         except ImportError as e:  # the generated dress is not written yet
-            raise GarmentError(f"dress: template generator garmentnet.synth.dress is unavailable ({e})") from e
+            raise GarmentError(
+                f"dress: template generator garmentnet.synth.dress is unavailable ({e})"
+            ) from e
 
         v, f = make_dress(body)
         return "dress", np.asarray(v, np.float64), np.asarray(f, np.int64)
     path = Path(name_or_path)
     if not path.suffix:
-        raise GarmentError(f"{name_or_path!r}: unknown template; expected {BUILTIN_TEMPLATES} or a mesh path")
+        raise GarmentError(
+            f"{name_or_path!r}: unknown template; expected {BUILTIN_TEMPLATES} or a mesh path"
+        )
     v, f = read_mesh(path)
     return path.stem, v, f
 
 
 def _cache_path(name: str, v, f, bv, bf, settle_frames: int) -> Path:
     h = hashlib.sha256(_FIT_VERSION.encode())
-    for a in (np.ascontiguousarray(v, np.float32), np.ascontiguousarray(f, np.int32),
-              np.ascontiguousarray(bv, np.float32), np.ascontiguousarray(bf, np.int32)):
+    for a in (
+        np.ascontiguousarray(v, np.float32),
+        np.ascontiguousarray(f, np.int32),
+        np.ascontiguousarray(bv, np.float32),
+        np.ascontiguousarray(bf, np.int32),
+    ):
         h.update(a.tobytes())
     h.update(f"{name}:{settle_frames}".encode())
     root = Path(os.environ.get("GARMENTNET_CACHE", Path.home() / ".cache" / "garmentnet"))
@@ -180,8 +196,14 @@ def _atomic_save(path: Path, **arrays) -> None:
             os.unlink(tmp)
 
 
-def load_template(name_or_path: str | Path, body, *, cache: bool = True,
-                  settle_frames: int = 20, device: str | None = None) -> GarmentTemplate:
+def load_template(
+    name_or_path: str | Path,
+    body,
+    *,
+    cache: bool = True,
+    settle_frames: int = 20,
+    device: str | None = None,
+) -> GarmentTemplate:
     """A garment template fitted and settled on ``body``'s rest pose.
 
     Args:
@@ -201,15 +223,24 @@ def load_template(name_or_path: str | Path, body, *, cache: bool = True,
     # a user mesh is named by its path in errors, so the user sees which file is wrong
     check_manifold(v, f, name if name in BUILTIN_TEMPLATES else str(name_or_path))
     if not hasattr(body, "rest_joints"):
-        raise GarmentError(f"{name}: fitting needs a skinned body (garmentnet.synth.body.Body), "
-                           "not a bare (vertices, faces) pair")
+        raise GarmentError(
+            f"{name}: fitting needs a skinned body (garmentnet.synth.body.Body), "
+            "not a bare (vertices, faces) pair"
+        )
     path = _cache_path(name, v, f, bv, bf, settle_frames)
     if cache and path.is_file():
         with np.load(path) as z:
             return GarmentTemplate(name, z["vertices"], z["faces"])
     grow = max(1, (4 * settle_frames) // 5)
-    settled = fitting.fit_to_body(v, f, fitting.SkinnedBody.from_body(body), align=name != "dress",
-                                  grow=grow, hold=max(0, settle_frames - grow), device=device)
+    settled = fitting.fit_to_body(
+        v,
+        f,
+        fitting.SkinnedBody.from_body(body),
+        align=name != "dress",
+        grow=grow,
+        hold=max(0, settle_frames - grow),
+        device=device,
+    )
     template = GarmentTemplate(name, settled, f)
     if cache:
         _atomic_save(path, vertices=template.vertices, faces=template.faces)

@@ -63,7 +63,9 @@ def _slice(motion: motion_lib.Motion, start: int, stop: int) -> motion_lib.Motio
     )
 
 
-def plan_sequences(num_bodies: int, motions: list, *, max_frames, chunk_frames) -> list[SequencePlan]:
+def plan_sequences(
+    num_bodies: int, motions: list, *, max_frames, chunk_frames
+) -> list[SequencePlan]:
     plans = []
     for b in range(num_bodies):
         for m, motion in enumerate(motions):
@@ -110,7 +112,9 @@ class Generator:
         if cfg.body.mesh is not None:
             self.bodies = [body_lib.load_body_mesh(cfg.body.mesh, cfg.body.skeleton)]
         else:
-            phenotypes = body_lib.sample_phenotypes(cfg.body.num_bodies, gender=gender, seed=cfg.seed)
+            phenotypes = body_lib.sample_phenotypes(
+                cfg.body.num_bodies, gender=gender, seed=cfg.seed
+            )
             self.bodies = [body_lib.make_body(p) for p in phenotypes]
         self.motions = load_motions(cfg.motion)
         self.plans = plan_sequences(
@@ -125,9 +129,9 @@ class Generator:
         self.dataset_template = {
             "vertices": apply(inv, self.template.vertices.astype(np.float64)).astype(np.float32),
             "faces": self.template.faces,
-            "body_vertices": apply(inv, self.reference_body.rest_vertices.astype(np.float64)).astype(
-                np.float32
-            ),
+            "body_vertices": apply(
+                inv, self.reference_body.rest_vertices.astype(np.float64)
+            ).astype(np.float32),
             "body_faces": self.reference_body.faces,
         }
 
@@ -153,7 +157,9 @@ class Generator:
         motion = _slice(self.motions[plan.motion_id], plan.start, plan.stop)
         seq = body.animate(motion, lead_in=sim.lead_in_frames)
         # where the lead-in puts the rest pose in the world; the template follows it there
-        placement = rigid_fit(body.rest_vertices.astype(np.float64), seq.vertices[0].astype(np.float64))
+        placement = rigid_fit(
+            body.rest_vertices.astype(np.float64), seq.vertices[0].astype(np.float64)
+        )
         ref_world = apply(placement, self.reference_body.rest_vertices.astype(np.float64))
         weights = np.linspace(0.0, 1.0, sim.morph_frames + 1)[:-1, None, None]
         morph = (1 - weights) * ref_world[None] + weights * seq.vertices[0][None].astype(np.float64)
@@ -162,7 +168,9 @@ class Generator:
         frames = np.concatenate(
             [morph, seq.vertices[:first], settle, seq.vertices[first:]], axis=0
         ).astype(np.float32)
-        garment_start = apply(placement, self.template.vertices.astype(np.float64)).astype(np.float32)
+        garment_start = apply(placement, self.template.vertices.astype(np.float64)).astype(
+            np.float32
+        )
         self._roots = seq.root[first:]
         return frames, garment_start, len(morph) + first + sim.settle_frames
 
@@ -205,7 +213,10 @@ class Generator:
                 rejected["garment_out_of_view"] = rejected.get("garment_out_of_view", 0) + 1
                 continue
             sample.update(
-                sequence=plan.sequence, frame=plan.start + t, body_id=plan.body_id, motion_id=plan.motion_id
+                sequence=plan.sequence,
+                frame=plan.start + t,
+                body_id=plan.body_id,
+                motion_id=plan.motion_id,
             )
             samples.append(sample)
         timings["render"] = t_render
@@ -247,7 +258,9 @@ class Generator:
         )
         if (mask.reshape(len(mask), -1).mean(1) < MIN_MASK_FRACTION).any():
             return None
-        crops = [crop_resize(rgb[v], mask[v], size=r.image_size, pad=r.pad) for v in range(len(rgb))]
+        crops = [
+            crop_resize(rgb[v], mask[v], size=r.image_size, pad=r.pad) for v in range(len(rgb))
+        ]
         inv = np.linalg.inv(root.astype(np.float64))
         garment = apply(inv, garment_w.astype(np.float64)).astype(np.float32)
         body = apply(inv, body_w.astype(np.float64)).astype(np.float32)

@@ -30,8 +30,15 @@ import numpy as np
 from garmentnet.synth.mitsuba_variant import RenderError, select_variant
 
 __all__ = [
-    "FORWARD_ROOT", "VIEW_YAW", "RenderError", "Renderer", "render_views", "sample_color",
-    "sample_light", "sample_views", "select_variant",
+    "FORWARD_ROOT",
+    "VIEW_YAW",
+    "RenderError",
+    "Renderer",
+    "render_views",
+    "sample_color",
+    "sample_light",
+    "sample_views",
+    "select_variant",
 ]
 
 FORWARD_ROOT = np.array([0.0, -1.0, 0.0])  # pelvis normal in the Hips frame (anny faces -y)
@@ -47,8 +54,14 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 def sample_views(
-    rng: np.random.Generator, root: np.ndarray, *, yaw_deg: float = 30.0, pitch_deg: float = 10.0,
-    views: tuple[str, ...] = ("front", "back"), distance: float = 2.6, fov_deg: float = 25.0,
+    rng: np.random.Generator,
+    root: np.ndarray,
+    *,
+    yaw_deg: float = 30.0,
+    pitch_deg: float = 10.0,
+    views: tuple[str, ...] = ("front", "back"),
+    distance: float = 2.6,
+    fov_deg: float = 25.0,
     target_offset: tuple[float, float, float] = (0.0, 0.0, 0.2),
 ) -> np.ndarray:
     """Cameras on the pelvis normal of ``root`` (4, 4), each jittered by U(±yaw_deg) about world z
@@ -79,7 +92,9 @@ def sample_views(
 
 
 def sample_light(
-    rng: np.random.Generator, *, elevation_deg: tuple[float, float] = (25.0, 75.0),
+    rng: np.random.Generator,
+    *,
+    elevation_deg: tuple[float, float] = (25.0, 75.0),
     turbidity: tuple[float, float] = (2.0, 6.0),
 ) -> np.ndarray:
     """A sun at a uniform azimuth and elevation in ``elevation_deg`` -> (4,) float32
@@ -148,9 +163,17 @@ class Renderer:
     samples per pixel for both passes; ``variant`` a Mitsuba variant (None: :func:`select_variant`).
     """
 
-    def __init__(self, garment_f: np.ndarray, body_f: np.ndarray, *, resolution: int = 128,
-                 spp: int = 16, variant: str | None = None, ground_z: float = 0.0,
-                 max_depth: int = 3):
+    def __init__(
+        self,
+        garment_f: np.ndarray,
+        body_f: np.ndarray,
+        *,
+        resolution: int = 128,
+        spp: int = 16,
+        variant: str | None = None,
+        ground_z: float = 0.0,
+        max_depth: int = 3,
+    ):
         if not (8 <= int(resolution) <= 4096) or int(spp) < 1:
             raise RenderError(f"need 8 <= resolution <= 4096 and spp >= 1, got {resolution}, {spp}")
         self.variant = select_variant(variant)
@@ -166,8 +189,9 @@ class Renderer:
             if emitter is not None:
                 props["emitter"] = mi.load_dict(emitter)
             # smooth normals for shading; the mask's emitter must see the geometric (winding) one
-            m = mi.Mesh(name, n_vertices, len(faces), props=props,
-                        has_vertex_normals=emitter is None)
+            m = mi.Mesh(
+                name, n_vertices, len(faces), props=props, has_vertex_normals=emitter is None
+            )
             _put(mi.traverse(m), "faces", faces.ravel())  # applied with the first vertices
             return m
 
@@ -176,38 +200,65 @@ class Renderer:
             return {"type": "twosided", "bsdf": d} if two_sided else d  # cloth shows its inside
 
         def scene(integrator, rfilter, garment, extra):
-            film = {"type": "hdrfilm", "width": self.resolution, "height": self.resolution,
-                    "pixel_format": "rgb", "rfilter": {"type": rfilter}}
+            film = {
+                "type": "hdrfilm",
+                "width": self.resolution,
+                "height": self.resolution,
+                "pixel_format": "rgb",
+                "rfilter": {"type": rfilter},
+            }
             # large enough that no camera sees its edge (the sky below the horizon is black)
             ground = mi.ScalarTransform4f().translate([0, 0, self.ground_z]).scale(500.0)
-            return mi.load_dict({
-                "type": "scene", "integrator": integrator, **extra,
-                "sensor": {"type": "perspective", "film": film,
-                           "sampler": {"type": "multijitter", "sample_count": self.spp}},
-                "garment": garment,
-                "body": mesh("body", bf, diffuse(SKIN), self._counts[1]),
-                "ground": {"type": "rectangle", "to_world": ground, "bsdf": diffuse(GROUND)},
-            })
+            return mi.load_dict(
+                {
+                    "type": "scene",
+                    "integrator": integrator,
+                    **extra,
+                    "sensor": {
+                        "type": "perspective",
+                        "film": film,
+                        "sampler": {"type": "multijitter", "sample_count": self.spp},
+                    },
+                    "garment": garment,
+                    "body": mesh("body", bf, diffuse(SKIN), self._counts[1]),
+                    "ground": {"type": "rectangle", "to_world": ground, "bsdf": diffuse(GROUND)},
+                }
+            )
 
         sun = {"sun": {"type": "sunsky", "sun_direction": [0, 0, 1], "turbidity": 3.0}}
-        shaded = scene({"type": "path", "max_depth": self.max_depth}, "gaussian",
-                       mesh("garment", gf, diffuse((0.5,) * 3, True), self._counts[0]), sun)
+        shaded = scene(
+            {"type": "path", "max_depth": self.max_depth},
+            "gaussian",
+            mesh("garment", gf, diffuse((0.5,) * 3, True), self._counts[0]),
+            sun,
+        )
         # Mask: only camera rays (max_depth 1) see the garment's unit emission, through a box
         # filter, so a pixel holds the garment's visible coverage. Area emitters are one-sided:
         # a second pass with reversed winding adds the back-facing hits (see render()).
         # Measured (128 px, 16 spp, per view): 0.09 s x 2 in scalar_rgb vs 0.74 s for an albedo
         # AOV; in llvm_ad_rgb 0.05 s x 2 vs 0.03 s.
         emitter = {"type": "area", "radiance": {"type": "rgb", "value": [1.0, 1.0, 1.0]}}
-        mask = scene({"type": "path", "max_depth": 1}, "box",
-                     mesh("garment", gf, diffuse((0.0,) * 3), self._counts[0], emitter), {})
+        mask = scene(
+            {"type": "path", "max_depth": 1},
+            "box",
+            mesh("garment", gf, diffuse((0.0,) * 3), self._counts[0], emitter),
+            {},
+        )
         self._scenes = (shaded, mask)
         self._params = (mi.traverse(shaded), mi.traverse(mask))
         self._windings = (gf.ravel(), gf[:, ::-1].ravel())
         self._winding = 0  # which of _windings the mask scene holds now
 
-    def render(self, garment_v: np.ndarray, body_v: np.ndarray, cameras: np.ndarray,
-               light: np.ndarray, color: np.ndarray, *, seed: int = 0,
-               ) -> tuple[np.ndarray, np.ndarray]:
+    def render(
+        self,
+        garment_v: np.ndarray,
+        body_v: np.ndarray,
+        cameras: np.ndarray,
+        light: np.ndarray,
+        color: np.ndarray,
+        *,
+        seed: int = 0,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """garment_v (n, 3), body_v (nb, 3), cameras (V, 10), light (4,), color (3,)
         -> (rgb (V, H, W, 3) float32 sRGB in [0, 1], mask (V, H, W) bool visible garment).
         ``seed`` varies the sampling noise between samples."""
@@ -260,9 +311,18 @@ _CACHE: OrderedDict[tuple, Renderer] = OrderedDict()
 
 
 def render_views(
-    garment_v: np.ndarray, garment_f: np.ndarray, body_v: np.ndarray, body_f: np.ndarray,
-    cameras: np.ndarray, light: np.ndarray, color: np.ndarray, *, resolution: int = 128,
-    spp: int = 16, variant: str | None = None, seed: int = 0,
+    garment_v: np.ndarray,
+    garment_f: np.ndarray,
+    body_v: np.ndarray,
+    body_f: np.ndarray,
+    cameras: np.ndarray,
+    light: np.ndarray,
+    color: np.ndarray,
+    *,
+    resolution: int = 128,
+    spp: int = 16,
+    variant: str | None = None,
+    seed: int = 0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Render garment (n, 3) + body (nb, 3) from ``cameras`` (V, 10) -> (rgb (V, H, W, 3) float32
     sRGB in [0, 1], mask (V, H, W) bool of the visible garment pixels), H = W = resolution.
@@ -272,8 +332,17 @@ def render_views(
     _check_mesh("garment", garment_v, garment_f)
     _check_mesh("body", body_v, body_f)
     gf, bf = np.ascontiguousarray(garment_f), np.ascontiguousarray(body_f)
-    key = (select_variant(variant), int(resolution), int(spp), len(garment_v), len(body_v),
-           gf.shape, bf.shape, hash(gf.tobytes()), hash(bf.tobytes()))
+    key = (
+        select_variant(variant),
+        int(resolution),
+        int(spp),
+        len(garment_v),
+        len(body_v),
+        gf.shape,
+        bf.shape,
+        hash(gf.tobytes()),
+        hash(bf.tobytes()),
+    )
     if key not in _CACHE:
         _CACHE[key] = Renderer(gf, bf, resolution=resolution, spp=spp, variant=key[0])
         while len(_CACHE) > 2:  # a generator uses one topology; keep memory bounded

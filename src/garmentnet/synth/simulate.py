@@ -79,7 +79,9 @@ def default_device() -> str:
 
 def _check_array(name: str, a: np.ndarray, shape: tuple) -> np.ndarray:
     a = np.asarray(a)
-    if a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape, strict=True)):
+    if a.ndim != len(shape) or any(
+        s is not None and s != d for s, d in zip(shape, a.shape, strict=True)
+    ):
         raise SimError(f"{name}: expected shape {shape} (None = any), got {a.shape}")
     if np.issubdtype(a.dtype, np.floating) and not np.isfinite(a).all():
         raise SimError(f"{name}: contains NaN or inf")
@@ -124,11 +126,18 @@ class ClothSim:
         if solver not in ("vbd", "style3d"):
             raise SimError(f"solver: expected 'vbd' or 'style3d', got {solver!r}")
         if substeps < 1 or iterations < 1 or fps <= 0:
-            raise SimError(f"substeps/iterations/fps: must be positive, got {substeps}/{iterations}/{fps}")
+            raise SimError(
+                f"substeps/iterations/fps: must be positive, got {substeps}/{iterations}/{fps}"
+            )
         self.p = params or ClothParams()
         self.n, self.nb = len(rest), len(bv)
         self.faces, self.body_faces = faces, bf
-        self.fps, self.substeps, self.iterations, self.solver_name = fps, substeps, iterations, solver
+        self.fps, self.substeps, self.iterations, self.solver_name = (
+            fps,
+            substeps,
+            iterations,
+            solver,
+        )
         self.device = device or default_device()
         t0 = time.perf_counter()
         with wp.ScopedDevice(self.device):
@@ -159,13 +168,24 @@ class ClothSim:
 
         p = self.p
         common = dict(
-            pos=wp.vec3(0.0, 0.0, 0.0), rot=wp.quat_identity(), vel=wp.vec3(0.0, 0.0, 0.0),
-            vertices=[wp.vec3(*v) for v in rest], indices=faces.reshape(-1).tolist(),
-            density=p.density, scale=1.0, particle_radius=p.particle_radius,
+            pos=wp.vec3(0.0, 0.0, 0.0),
+            rot=wp.quat_identity(),
+            vel=wp.vec3(0.0, 0.0, 0.0),
+            vertices=[wp.vec3(*v) for v in rest],
+            indices=faces.reshape(-1).tolist(),
+            density=p.density,
+            scale=1.0,
+            particle_radius=p.particle_radius,
         )
         if solver == "vbd":
-            b.add_cloth_mesh(**common, tri_ke=p.tri_ke, tri_ka=p.tri_ka, tri_kd=p.tri_kd,
-                             edge_ke=p.edge_ke, edge_kd=p.edge_kd)
+            b.add_cloth_mesh(
+                **common,
+                tri_ke=p.tri_ke,
+                tri_ka=p.tri_ka,
+                tri_kd=p.tri_kd,
+                edge_ke=p.edge_ke,
+                edge_kd=p.edge_kd,
+            )
             return
         import newton
         from newton.solvers import style3d
@@ -175,8 +195,11 @@ class ClothSim:
         # flattening of the rest shape keeps its rest lengths (the anisotropy axes become arbitrary).
         panel, panel_idx = _flatten_triangles(rest, faces)
         style3d.add_cloth_mesh(
-            b, **{k: v for k, v in common.items() if k != "indices"}, indices=common["indices"],
-            panel_verts=panel.tolist(), panel_indices=panel_idx.reshape(-1).tolist(),
+            b,
+            **{k: v for k, v in common.items() if k != "indices"},
+            indices=common["indices"],
+            panel_verts=panel.tolist(),
+            panel_indices=panel_idx.reshape(-1).tolist(),
             tri_aniso_ke=wp.vec3(p.tri_ke, p.tri_ke, p.tri_ke * 0.1),
             edge_aniso_ke=wp.vec3(p.edge_ke, p.edge_ke, p.edge_ke) * 1e-3,
         )
@@ -186,12 +209,14 @@ class ClothSim:
 
         if solver == "vbd":
             return newton.solvers.SolverVBD(m, iterations=self.iterations)
-        cfg = newton.solvers.SolverStyle3D.Config(iterations=self.iterations,
-                                                  linear_iterations=self.p.linear_iterations)
+        cfg = newton.solvers.SolverStyle3D.Config(
+            iterations=self.iterations, linear_iterations=self.p.linear_iterations
+        )
         return newton.solvers.SolverStyle3D(model=m, config=cfg)
 
-    def run(self, start: np.ndarray, body_frames: np.ndarray, *,
-            gravity_scale: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+    def run(
+        self, start: np.ndarray, body_frames: np.ndarray, *, gravity_scale: np.ndarray | None = None
+    ) -> tuple[np.ndarray, float]:
         """Simulate from garment positions ``start`` (n, 3) through ``body_frames`` (T, nb, 3).
 
         Frame 0 is the body the cloth starts on; output frame t is the cloth after advancing the
@@ -204,7 +229,9 @@ class ClothSim:
         start = _check_array("start", start, (self.n, 3)).astype(np.float32)
         frames = _check_array("body_frames", body_frames, (None, self.nb, 3)).astype(np.float32)
         if gravity_scale is not None:
-            gravity_scale = _check_array("gravity_scale", gravity_scale, (len(frames),)).astype(np.float64)
+            gravity_scale = _check_array("gravity_scale", gravity_scale, (len(frames),)).astype(
+                np.float64
+            )
         current_g = None
         dt = 1.0 / self.fps / self.substeps
         out = np.empty((len(frames), self.n, 3), np.float32)
@@ -252,9 +279,16 @@ def _flatten_triangles(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def frame_quality(
-    vertices: np.ndarray, faces: np.ndarray, rest_edge: np.ndarray, edges: np.ndarray,
-    body_v: np.ndarray, body_f: np.ndarray, *, max_inside_fraction: float,
-    max_mean_stretch: float, max_edge_stretch: float,
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    rest_edge: np.ndarray,
+    edges: np.ndarray,
+    body_v: np.ndarray,
+    body_f: np.ndarray,
+    *,
+    max_inside_fraction: float,
+    max_mean_stretch: float,
+    max_edge_stretch: float,
 ) -> str | None:
     """``None`` for a good frame, else the first failed check as one line."""
     if not np.isfinite(vertices).all():
@@ -263,7 +297,9 @@ def frame_quality(
     if ratio.mean() > max_mean_stretch or ratio.max() > max_edge_stretch:
         return f"stretch: mean edge ratio {ratio.mean():.3f}, max {ratio.max():.2f}"
     idx, _ = closest_vertices(vertices, body_v)
-    frac = inside_body(vertices, body_v, body_f, idx=idx, normals=body_vertex_normals(body_v, body_f)).mean()
+    frac = inside_body(
+        vertices, body_v, body_f, idx=idx, normals=body_vertex_normals(body_v, body_f)
+    ).mean()
     if frac > max_inside_fraction:
         return f"inside body: {100 * frac:.1f} % of vertices"
     return None
@@ -315,12 +351,32 @@ def simulate(
     if len(frames) < 2:
         raise SimError(f"body_frames: need at least 2 frames, got {len(frames)}")
     t0 = time.perf_counter()
-    key = (tv.tobytes().__hash__(), tf.tobytes().__hash__(), np.asarray(body_faces).tobytes().__hash__(),
-           frames.shape[1], fps, substeps, iterations, solver, device, params)
+    key = (
+        tv.tobytes().__hash__(),
+        tf.tobytes().__hash__(),
+        np.asarray(body_faces).tobytes().__hash__(),
+        frames.shape[1],
+        fps,
+        substeps,
+        iterations,
+        solver,
+        device,
+        params,
+    )
     sim = _SIM_CACHE.get(key)
     if sim is None:
-        sim = ClothSim(tv, tf, frames[0], body_faces, fps=fps, substeps=substeps,
-                       iterations=iterations, solver=solver, device=device, params=params)
+        sim = ClothSim(
+            tv,
+            tf,
+            frames[0],
+            body_faces,
+            fps=fps,
+            substeps=substeps,
+            iterations=iterations,
+            solver=solver,
+            device=device,
+            params=params,
+        )
         _SIM_CACHE.clear()  # one model at a time: they hold device memory
         _SIM_CACHE[key] = sim
     t1 = time.perf_counter()
@@ -335,11 +391,23 @@ def simulate(
     edges = unique_edges(tf)
     rest = np.linalg.norm(tv[edges[:, 0]] - tv[edges[:, 1]], axis=1)
     reasons = [
-        frame_quality(verts[t], tf, rest, edges, frames[t], body_faces,
-                      max_inside_fraction=max_inside_fraction, max_mean_stretch=max_stretch[0],
-                      max_edge_stretch=max_stretch[1])
+        frame_quality(
+            verts[t],
+            tf,
+            rest,
+            edges,
+            frames[t],
+            body_faces,
+            max_inside_fraction=max_inside_fraction,
+            max_mean_stretch=max_stretch[0],
+            max_edge_stretch=max_stretch[1],
+        )
         for t in range(len(frames))
     ]
-    seconds = {"build": t1 - t0, "simulate": t2 - t1, "per_frame": per_frame,
-               "check": time.perf_counter() - t2}
+    seconds = {
+        "build": t1 - t0,
+        "simulate": t2 - t1,
+        "per_frame": per_frame,
+        "check": time.perf_counter() - t2,
+    }
     return SimResult(verts, np.array([r is None for r in reasons]), reasons, seconds)

@@ -44,7 +44,9 @@ def generate(cfg: DictConfig) -> Path:
     log.info("%d sequences planned for this job, %d to do (%s)", len(plans), len(todo), out_dir)
     frames = sum(p.stop - p.start for p in todo)
     written, stages = 0, {}
-    with tqdm(total=frames, unit="frame", disable=not cfg.progress, desc=f"{cfg.garment.name}") as bar:
+    with tqdm(
+        total=frames, unit="frame", disable=not cfg.progress, desc=f"{cfg.garment.name}"
+    ) as bar:
         for plan in todo:
             rng = np.random.default_rng([int(cfg.seed), plan.sequence])
             arrays, meta = gen.run_sequence(plan, rng)
