@@ -28,6 +28,8 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+from benchlib import cpu_model
+
 from garmentnet.losses import vertex_mse, weighted_pca_l1  # noqa: E402
 from garmentnet.models import SqueezeNetRegressor, count_parameters, size_mb  # noqa: E402
 
@@ -44,16 +46,6 @@ CASES = [  # (name, head, out_dim, fused Adam)
     ("squeezenet-flatten-full-fusedadam", "flatten", 3 * N_VERTICES, True),
     ("squeezenet-flatten-pca", "flatten", N_PCA, False),
 ]
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def time_train(

@@ -34,6 +34,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from benchlib import cpu_model
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
@@ -47,16 +48,6 @@ TRAIN_FAST = [
     "media_every_n_epochs=0", "~logger", "callbacks.model_checkpoint.save_weights_only=true",
     "callbacks.model_checkpoint.save_last=false",
 ]  # fmt: skip
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def compose(name: str, overrides: list[str]):
