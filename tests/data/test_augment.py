@@ -1,0 +1,48 @@
+"""Mask-aware on-device augmentation: background exactly zero, shapes kept, off by default."""
+
+from __future__ import annotations
+
+import torch
+
+from garmentnet.data.augment import DeviceAugment, make_augment
+
+
+def _batch():
+    torch.manual_seed(0)
+    masks = torch.zeros(6, 2, 64, 64, dtype=torch.bool)
+    masks[:, :, 16:48, 20:44] = True
+    images = torch.rand(6, 2, 3, 64, 64).clamp_min(0.05) * masks[:, :, None]
+    return images, masks
+
+
+def test_background_stays_zero_and_garment_changes():
+    images, masks = _batch()
+    aug = DeviceAugment(p_color=1.0, p_affine=1.0, degrees=5, translate=0.05)
+    out = aug(images, masks)
+    assert out.shape == images.shape and out.dtype == images.dtype
+    assert out.min() >= 0 and out.max() <= 1
+    # wherever the (warped) garment is absent, every channel is exactly zero
+    fg = out.amax(2) > 0
+    assert torch.equal(out * fg[:, :, None], out)
+    assert (out[~fg[:, :, None].expand_as(out)] == 0).all()
+    assert not torch.allclose(out, images)
+    # the affine jitter is small: most of the silhouette overlaps the original
+    overlap = (fg & masks).sum() / masks.sum()
+    assert overlap > 0.7
+
+
+def test_mask_inferred_and_colour_off_for_silhouettes():
+    images, masks = _batch()
+    sil = masks[:, :, None].float().expand(-1, -1, 3, -1, -1)
+    aug = make_augment(True, input="silhouette")
+    assert not aug.color
+    out = aug(sil)
+    assert set(torch.unique(out).tolist()) <= {0.0, 1.0}
+
+
+def test_make_augment_off_by_default():
+    assert (
+        make_augment(False) is None and make_augment(None) is None and make_augment("false") is None
+    )
+    assert isinstance(make_augment({"degrees": 0, "translate": 0, "scale": (1, 1)}), DeviceAugment)
+    assert make_augment({"degrees": 0, "translate": 0, "scale": (1, 1)}).affine is False

@@ -1,0 +1,141 @@
+"""On-device batches (``data.on_device=true``): same samples as the DataLoader path, fp16
+offsets within tolerance, seeded permutations, Lightning integration (CPU)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from garmentnet.data.datamodule import GarmentDataModule
+from garmentnet.data.device_batches import DeviceBatches
+from garmentnet.data.format import DatasetWriter
+
+
+def write_synthetic(root, *, n_samples=24, n_vertices=40, seed=0):
+    """A small format-v1 dataset of random (but well-formed) arrays: fast, for data-path tests."""
+    rng = np.random.default_rng(seed)
+    nb = 30
+    grid = np.stack(np.meshgrid(np.arange(8), np.arange(5)), -1).reshape(-1, 2)[:n_vertices]
+    verts = np.concatenate([grid * 0.05, np.zeros((n_vertices, 1))], 1).astype(np.float32)
+    faces = np.array([[i, i + 1, i + 8] for i in range(n_vertices - 9) if i % 8 != 7], np.int32)
+    tmpl = {
+        "vertices": verts,
+        "faces": faces,
+        "body_vertices": rng.normal(size=(nb, 3)).astype(np.float32),
+        "body_faces": np.array([[0, 1, 2], [1, 2, 3]], np.int32),
+    }
+    w = DatasetWriter(root, garment="tshirt", template=tmpl)
+    per = n_samples // 2
+    for s in range(2):
+        masks = np.zeros((per, 2, 64, 64), np.uint8)
+        masks[:, :, 16:48, 20:44] = 255
+        images = rng.integers(1, 256, size=(per, 2, 64, 64, 3), dtype=np.uint8)
+        images[masks == 0] = 0
+        arrays = {
+            "images": images,
+            "masks": masks,
+            "garment": verts + rng.normal(scale=0.02, size=(per, n_vertices, 3)).astype(np.float32),
+            "body_vertices": np.repeat(tmpl["body_vertices"][None], per, 0),
+            "body_closest": rng.integers(0, nb, size=(per, n_vertices)).astype(np.int32),
+            "camera": np.zeros((per, 2, 10), np.float32),
+            "light": np.zeros((per, 2, 4), np.float32),
+            "color": np.zeros((per, 2, 3), np.float32),
+            "root": np.repeat(np.eye(4, dtype=np.float32)[None], per, 0),
+            "sequence": np.full(per, s, np.int32),
+            "frame": np.arange(per, dtype=np.int32),
+            "body_id": np.zeros(per, np.int32),
+            "motion_id": np.zeros(per, np.int32),
+        }
+        w.write_shard(f"s{s}", arrays)
+    w.finalize()
+    return root
+
+
+@pytest.fixture(scope="module")
+def synth_root(tmp_path_factory):
+    return write_synthetic(tmp_path_factory.mktemp("synth") / "ds")
+
+
+def _dm(root, **kw):
+    dm = GarmentDataModule(str(root), batch_size=5, val="test", **kw)
+    dm.setup("fit")
+    return dm
+
+
+@pytest.mark.parametrize("representation", ["gfg", "gfb"])
+@pytest.mark.parametrize("views", ["front", "front+back"])
+def test_same_samples_as_dataloader(synth_root, representation, views):
+    dm = _dm(synth_root, representation=representation, views=views)
+    ds = dm._make("train")
+    db = DeviceBatches(ds, batch_size=4, shuffle=False, target_dtype="float32")
+    batch = next(iter(db))
+    ref = [ds[i] for i in range(4)]
+    for key in ("images", "vertices", "anchor"):
+        expect = torch.stack([r[key] for r in ref])
+        assert batch[key].shape == expect.shape and batch[key].dtype == torch.float32
+        torch.testing.assert_close(batch[key], expect, rtol=0, atol=1e-6)
+    assert batch["index"].tolist() == [r["index"] for r in ref]
+    db16 = DeviceBatches(ds, batch_size=4, shuffle=False)  # fp16 offsets: half an ulp
+    assert db16.offsets.dtype == torch.float16
+    err = (next(iter(db16))["vertices"] - batch["vertices"]).abs().max()
+    assert err <= 2.0**-11 * (batch["vertices"] - batch["anchor"]).abs().max() * 1.01
+
+
+def test_silhouette_and_epochs(synth_root):
+    dm = _dm(synth_root, input="silhouette")
+    ds = dm._make("train")
+    db = DeviceBatches(ds, batch_size=5, shuffle=True, seed=3)
+    assert len(db) == -(-len(ds) // 5)
+    first = torch.cat([b["index"] for b in db])
+    second = torch.cat([b["index"] for b in db])
+    assert sorted(first.tolist()) == sorted(ds.indices.tolist()) == sorted(second.tolist())
+    assert first.tolist() != second.tolist()  # a new permutation every epoch
+    again = DeviceBatches(ds, batch_size=5, shuffle=True, seed=3)
+    assert torch.cat([b["index"] for b in again]).tolist() == first.tolist()  # seeded
+    b = next(iter(db))
+    assert b["images"].shape[1:] == (1, 3, 64, 64)
+    assert set(torch.unique(b["images"]).tolist()) <= {0.0, 1.0}
+    dl = DeviceBatches(ds, batch_size=5, drop_last=True)
+    assert all(len(x["index"]) == 5 for x in dl) and len(dl) == len(ds) // 5
+
+
+def test_datamodule_on_device_trains(synth_root, tmp_path):
+    import lightning as L
+
+    from garmentnet.module import GarmentModule
+
+    dm = _dm(synth_root, on_device=True, augment=True)
+    assert isinstance(dm.train_dataloader(), DeviceBatches)
+    assert dm.train_dataloader().augment is not None and dm.val_dataloader().augment is None
+    assert dm.val_dataloader().offsets.dtype == torch.float32
+    norm, _ = dm.fit_targets()
+    tmpl = dm.template
+    module = GarmentModule(
+        model={
+            "_target_": "garmentnet.models.SqueezeNetRegressor",
+            "head": "lowrank",
+            "rank": 16,
+            "channels_last": True,
+        },
+        loss={
+            "_target_": "garmentnet.losses.CompositeLoss",
+            "terms": {
+                "mse": {
+                    "module": {"_target_": "garmentnet.losses.VertexMSE"},
+                    "weight": 1.0,
+                    "inputs": {"pred": "pred_normalized", "target": "target_normalized"},
+                }
+            },
+        },
+        num_vertices=len(tmpl["vertices"]),
+        num_faces=len(tmpl["faces"]),
+        media_every_n_epochs=0,
+    ).set_targets(tmpl, norm)
+    assert module.net.pca_init_rank == 16
+    trainer = L.Trainer(
+        max_epochs=1, accelerator="cpu", logger=False, enable_checkpointing=False,
+        enable_progress_bar=False, enable_model_summary=False, num_sanity_val_steps=0,
+    )  # fmt: skip
+    trainer.fit(module, datamodule=dm)
+    assert bool(module.net.head.pca_initialized) and module.net.pca_init_rank == 0
