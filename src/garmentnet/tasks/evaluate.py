@@ -53,6 +53,7 @@ def head_sizes(module) -> dict[str, tuple[int, float]]:
     out = {}
     for head in HEADS:
         cfg = dict(module.hparams.model)
+        cfg.pop("compile", None)  # a GarmentModule option, not a model argument
         cfg["head"] = head
         with torch.device("meta"):
             net = instantiate(cfg, out_dim=module.out_dim, _convert_="all")
