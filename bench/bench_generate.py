@@ -23,9 +23,12 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def run(overrides: list[str]) -> float:
+    flags = [o for o in overrides if o.startswith("-")]  # Hydra wants flags before overrides
+    overrides = [o for o in overrides if not o.startswith("-")]
     t0 = time.perf_counter()
     subprocess.run(
-        [sys.executable, str(REPO / "generate.py"), "progress=false", "contact_sheet=false", *overrides],
+        [sys.executable, str(REPO / "generate.py"), *flags, "progress=false", "contact_sheet=false",
+         *overrides],
         cwd=REPO, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
     return time.perf_counter() - t0
