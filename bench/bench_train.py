@@ -75,7 +75,7 @@ def cpu_model() -> str:
 
 def write_synthetic(root: Path, n_samples: int = 256, n_vertices: int = N_TSHIRT) -> Path:
     """A format-v1 dataset of random arrays with the real shapes (for timing only)."""
-    from garmentnet.data.format import DatasetWriter
+    from garmentnet.data.writer import DatasetWriter
 
     rng = np.random.default_rng(0)
     verts = rng.normal(scale=0.2, size=(n_vertices, 3)).astype(np.float32)

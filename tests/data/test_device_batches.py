@@ -9,7 +9,7 @@ import torch
 
 from garmentnet.data.datamodule import GarmentDataModule
 from garmentnet.data.device_batches import DeviceBatches
-from garmentnet.data.format import DatasetWriter
+from garmentnet.data.writer import DatasetWriter
 
 
 def write_synthetic(root, *, n_samples=24, n_vertices=40, seed=0):

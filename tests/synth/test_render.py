@@ -187,7 +187,8 @@ def test_llvm_matches_scalar(scene, inputs, red):
 def test_contact_sheet_of_a_rendered_dataset(scene, inputs, red, tmp_path):
     from scipy.spatial import cKDTree
 
-    from garmentnet.data.format import DatasetWriter, open_dataset
+    from garmentnet.data.format import open_dataset
+    from garmentnet.data.writer import DatasetWriter
     from garmentnet.synth.contact_sheet import contact_sheet
 
     crops = [crop_resize(red[0][v], red[1][v]) for v in range(2)]

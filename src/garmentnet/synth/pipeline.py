@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from garmentnet.data.format import DatasetWriter
 from garmentnet.data.preprocess import crop_resize
+from garmentnet.data.writer import DatasetWriter
 from garmentnet.geometry.proximity import closest_vertices
 from garmentnet.geometry.transforms import apply_transform as apply
 from garmentnet.geometry.transforms import rigid_fit

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from garmentnet.data.format import DatasetWriter
+from garmentnet.data.writer import DatasetWriter
 
 log = logging.getLogger(__name__)
 
