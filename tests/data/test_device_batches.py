@@ -3,58 +3,17 @@ offsets within tolerance, seeded permutations, Lightning integration (CPU)."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 import torch
 
 from garmentnet.data.datamodule import GarmentDataModule
 from garmentnet.data.device_batches import DeviceBatches
-from garmentnet.data.writer import DatasetWriter
-
-
-def write_synthetic(root, *, n_samples=24, n_vertices=40, seed=0):
-    """A small format-v1 dataset of random (but well-formed) arrays: fast, for data-path tests."""
-    rng = np.random.default_rng(seed)
-    nb = 30
-    grid = np.stack(np.meshgrid(np.arange(8), np.arange(5)), -1).reshape(-1, 2)[:n_vertices]
-    verts = np.concatenate([grid * 0.05, np.zeros((n_vertices, 1))], 1).astype(np.float32)
-    faces = np.array([[i, i + 1, i + 8] for i in range(n_vertices - 9) if i % 8 != 7], np.int32)
-    tmpl = {
-        "vertices": verts,
-        "faces": faces,
-        "body_vertices": rng.normal(size=(nb, 3)).astype(np.float32),
-        "body_faces": np.array([[0, 1, 2], [1, 2, 3]], np.int32),
-    }
-    w = DatasetWriter(root, garment="tshirt", template=tmpl)
-    per = n_samples // 2
-    for s in range(2):
-        masks = np.zeros((per, 2, 64, 64), np.uint8)
-        masks[:, :, 16:48, 20:44] = 255
-        images = rng.integers(1, 256, size=(per, 2, 64, 64, 3), dtype=np.uint8)
-        images[masks == 0] = 0
-        arrays = {
-            "images": images,
-            "masks": masks,
-            "garment": verts + rng.normal(scale=0.02, size=(per, n_vertices, 3)).astype(np.float32),
-            "body_vertices": np.repeat(tmpl["body_vertices"][None], per, 0),
-            "body_closest": rng.integers(0, nb, size=(per, n_vertices)).astype(np.int32),
-            "camera": np.zeros((per, 2, 10), np.float32),
-            "light": np.zeros((per, 2, 4), np.float32),
-            "color": np.zeros((per, 2, 3), np.float32),
-            "root": np.repeat(np.eye(4, dtype=np.float32)[None], per, 0),
-            "sequence": np.full(per, s, np.int32),
-            "frame": np.arange(per, dtype=np.int32),
-            "body_id": np.zeros(per, np.int32),
-            "motion_id": np.zeros(per, np.int32),
-        }
-        w.write_shard(f"s{s}", arrays)
-    w.finalize()
-    return root
 
 
 @pytest.fixture(scope="module")
-def synth_root(tmp_path_factory):
-    return write_synthetic(tmp_path_factory.mktemp("synth") / "ds")
+def synth_root(tiny_dataset):
+    """The generator's tiny T-shirt dataset (real renders and simulated garments)."""
+    return tiny_dataset
 
 
 def _dm(root, **kw):
