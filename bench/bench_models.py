@@ -19,7 +19,6 @@ import argparse
 import datetime as dt
 import json
 import os
-import platform
 import statistics
 import sys
 import time
@@ -28,7 +27,8 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-from benchlib import cpu_model
+
+from benchlib import machine_info
 
 from garmentnet.losses import vertex_mse, weighted_pca_l1  # noqa: E402
 from garmentnet.models import SqueezeNetRegressor, count_parameters, size_mb  # noqa: E402
@@ -134,14 +134,7 @@ def main() -> None:
     report = {
         "benchmark": "bench/bench_models.py",
         "date_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "machine": {
-            "cpu": cpu_model(),
-            "logical_cpus": os.cpu_count(),
-            "platform": platform.platform(),
-            "python": platform.python_version(),
-            "loadavg_before": [round(x, 2) for x in load_before],
-            "loadavg_after": [round(x, 2) for x in os.getloadavg()],
-        },
+        "machine": machine_info(load_before),
         "torch": torch.__version__,
         "torch_threads": torch.get_num_threads(),
         "quick": args.quick,

@@ -28,7 +28,6 @@ import contextlib
 import datetime as dt
 import json
 import os
-import platform
 import statistics
 import sys
 import tempfile
@@ -40,6 +39,8 @@ import torch
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
+from benchlib import machine_info  # noqa: E402
+
 from garmentnet.data.datamodule import GarmentDataModule  # noqa: E402
 from garmentnet.models import count_parameters, size_mb  # noqa: E402
 from garmentnet.module import GarmentModule  # noqa: E402
@@ -61,16 +62,6 @@ LOSS = {
         }
     },
 }
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def write_synthetic(root: Path, n_samples: int = 256, n_vertices: int = N_TSHIRT) -> Path:
@@ -386,14 +377,7 @@ def main() -> int:
     report = {
         "benchmark": "bench/bench_train.py",
         "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
-        "machine": {
-            "cpu": cpu_model(),
-            "logical_cpus": os.cpu_count(),
-            "platform": platform.platform(),
-            "python": platform.python_version(),
-            "loadavg_before": [round(x, 2) for x in load_before],
-            "loadavg_after": [round(x, 2) for x in os.getloadavg()],
-        },
+        "machine": machine_info(load_before),
         "versions": {"torch": torch.__version__, "numpy": np.__version__},
         "torch_threads": torch.get_num_threads(),
         "quick": args.quick,

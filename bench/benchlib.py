@@ -20,3 +20,15 @@ def cpu_model() -> str:
 def machine() -> str:
     """One line: CPU model and core count (the noisy, shared machines make load worth noting)."""
     return f"{cpu_model()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}"
+
+
+def machine_info(load_before: tuple[float, ...]) -> dict:
+    """CPU, cores, platform and the load average around the measurement (figures drift with it)."""
+    return {
+        "cpu": cpu_model(),
+        "logical_cpus": os.cpu_count(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "loadavg_before": [round(x, 2) for x in load_before],
+        "loadavg_after": [round(x, 2) for x in os.getloadavg()],
+    }
