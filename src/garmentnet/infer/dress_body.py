@@ -39,6 +39,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from garmentnet.cli import UserError
+from garmentnet.geometry.transforms import apply_transform, rigid_fit
 
 __all__ = [
     "PHENOTYPE_KEYS",
@@ -151,10 +152,6 @@ def gfb_vertices(
     return garment, idx.astype(np.int64)
 
 
-def _apply(m: np.ndarray, points: np.ndarray) -> np.ndarray:
-    return points @ np.swapaxes(m[..., :3, :3], -1, -2) + m[..., None, :3, 3]
-
-
 def _phenotype(body_cfg, garment: str) -> dict:
     from garmentnet.synth.body import reference_phenotype
 
@@ -214,20 +211,11 @@ def _anny_body(body_cfg, garment: str, num_frames: int, fps: float):
         )
     stop = min(motion.num_frames, frame + max(1, num_frames))
     seq = body.animate(motion.clip(frame, stop))
-    verts = _apply(np.linalg.inv(seq.root.astype(np.float64)), seq.vertices.astype(np.float64))
+    verts = apply_transform(
+        np.linalg.inv(seq.root.astype(np.float64)), seq.vertices.astype(np.float64)
+    )
     source.update(pose=f"{motion.name} frames {frame}..{stop - 1}")
     return verts, body.faces.astype(np.int64), source
-
-
-def _rigid_fit(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """The rotation + translation (4, 4) that best maps src (k, 3) onto dst (k, 3) (Kabsch)."""
-    cs, cd = src.mean(0), dst.mean(0)
-    u, _, vt = np.linalg.svd((src - cs).T @ (dst - cd))
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    r = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    m = np.eye(4)
-    m[:3, :3], m[:3, 3] = r, cd - r @ cs
-    return m
 
 
 def _mesh_body(path: Path, garment: str):
@@ -257,9 +245,9 @@ def _mesh_body(path: Path, garment: str):
     main = ref.skin_indices[np.arange(ref.num_vertices), ref.skin_weights.argmax(1)]
     pelvis = np.flatnonzero(np.isin(main, [ref.bone_names.index(b) for b in _PELVIS_BONES]))
     ref_root = ref.rest_vertices.astype(np.float64) - ref.rest_root
-    to_root = _rigid_fit(verts[pelvis], ref_root[pelvis])
+    to_root = rigid_fit(verts[pelvis], ref_root[pelvis])
     source = {"kind": "mesh", "path": str(path), "pose": "as in the mesh"}
-    return _apply(to_root, verts)[None], faces, np.linalg.inv(to_root), source, ref_root
+    return apply_transform(to_root, verts)[None], faces, np.linalg.inv(to_root), source, ref_root
 
 
 def load_body(body_cfg, *, garment: str, num_frames: int = 1, fps: float = 30.0) -> TargetBody:

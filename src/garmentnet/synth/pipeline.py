@@ -149,9 +149,10 @@ class Generator:
             },
         )
 
-    def body_frames(self, plan: SequencePlan) -> tuple[np.ndarray, np.ndarray, int]:
+    def body_frames(self, plan: SequencePlan) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
         """World body vertices for the whole simulation (morph + lead-in + settle + motion), the
-        garment's start positions, and the index of the first recorded frame."""
+        garment's start positions, the index of the first recorded frame, and the world-from-root
+        transforms ``(T, 4, 4)`` of the recorded frames."""
         sim = self.cfg.sim
         body = self.bodies[plan.body_id]
         motion = _slice(self.motions[plan.motion_id], plan.start, plan.stop)
@@ -171,16 +172,14 @@ class Generator:
         garment_start = apply(placement, self.template.vertices.astype(np.float64)).astype(
             np.float32
         )
-        self._roots = seq.root[first:]
-        return frames, garment_start, len(morph) + first + sim.settle_frames
+        return frames, garment_start, len(morph) + first + sim.settle_frames, seq.root[first:]
 
     def run_sequence(self, plan: SequencePlan, rng: np.random.Generator) -> tuple[dict, dict]:
         """Simulate and render one sequence; returns (arrays for the shard, meta)."""
         cfg = self.cfg
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
-        frames, garment_start, record_from = self.body_frames(plan)
-        roots = self._roots
+        frames, garment_start, record_from, roots = self.body_frames(plan)
         timings["body"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         template = GarmentTemplate(self.template.name, garment_start, self.template.faces)
