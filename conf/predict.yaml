@@ -26,8 +26,12 @@ out_dir: null         # null: Hydra's run directory
 format: obj           # obj | ply | glb
 smooth: 0.0           # video: Gaussian sigma (frames) of the vertex trajectories; 0 = off
 device: auto          # auto (cuda if available) | cpu | cuda
-threads: 1            # CPU threads for torch (null: PyTorch's default). One thread runs a batch-1
-                      #   SqueezeNet in ~8 ms; more stall on shared cores (measured 7-360 ms with 2)
+runtime: auto         # auto (onnxruntime on the CPU, torch on CUDA) | torch | onnxruntime: the
+                      #   network exported once at load (~6 s) and run by ONNX Runtime, 3.3x faster
+                      #   at batch 1 on the CPU (compact model 1.9 vs 6.3 ms, bench/results/train.json)
+threads: 1            # CPU threads for torch and ONNX Runtime (null: their default). One thread
+                      #   runs the batch-1 compact model in 3.0 ms (ONNX Runtime) / 6.6 ms (torch);
+                      #   more can stall on shared cores (torch measured 7-360 ms with 2)
 preview: true         # preview.png (+ preview.gif for a sequence)
 preview_size: 256     # pixels per preview panel
 

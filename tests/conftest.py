@@ -16,6 +16,15 @@ def shared_dir() -> Path:
     return Path(os.environ.get("GARMENTNET_SHARED", REPO.parent / "shared")).resolve()
 
 
+@pytest.fixture(scope="session", autouse=True)
+def onnx_cache(tmp_path_factory) -> Path:
+    """A fresh ONNX export cache per session (inherited by predict.py subprocesses), so no test
+    passes on an export some earlier run left in ~/.cache."""
+    path = tmp_path_factory.mktemp("onnx_cache")
+    os.environ["GARMENTNET_ONNX_CACHE"] = str(path)
+    return path
+
+
 @pytest.fixture(scope="session")
 def shared_fixtures() -> Path:
     path = shared_dir() / "fixtures"

@@ -297,6 +297,7 @@ def test_photo(runs, template):
     assert set(STAGES) <= set(summary["timings_ms"])
     assert all(summary["timings_ms"][s] >= 0 for s in STAGES)
     assert summary["mesh"]["num_vertices"] == len(template["vertices"])
+    assert summary["checkpoint"]["runtime"] == "onnxruntime"  # runtime=auto on a CPU
     assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no staging left
 
 

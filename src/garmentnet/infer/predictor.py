@@ -3,6 +3,7 @@
     p = Predictor.load("best.ckpt", garment="tshirt")       # refuses a checkpoint of another garment
     x, crops, crop_masks = p.prepare([photo], [mask])      # crop 5 px, zero background, 64×64
     offsets = p.offsets(x)                                 # (B, n, 3) metres, the network
+    p = Predictor.load("best.ckpt", runtime="onnxruntime") # the same graph in ONNX Runtime
     vertices = p.vertices(offsets[0])                      # gfg: + template
     vertices = p.vertices(offsets[0], body=b, tree=...)    # gfb: + closest body vertices
 
@@ -14,6 +15,10 @@ Everything the network needs is in the checkpoint (:mod:`garmentnet.checkpoint`)
 Preprocessing is :func:`garmentnet.data.preprocess.crop_resize` — the generator's own — and the
 tensor conversion matches :class:`garmentnet.data.dataset.GarmentDataset` (rgb / 255; a
 silhouette is the mask repeated to 3 channels).
+
+``runtime``: ``torch`` runs the module; ``onnxruntime`` exports the image -> offsets graph once
+at load (:mod:`garmentnet.infer.onnx_runtime`, ~6 s) and runs it in ONNX Runtime, 3.3× faster at
+batch 1 on the 2-core CPU (compact model: 1.9 vs 6.3 ms); ``auto`` picks onnxruntime on a CPU.
 """
 
 from __future__ import annotations
@@ -25,7 +30,9 @@ import torch
 
 from garmentnet.cli import UserError
 
-__all__ = ["Prediction", "Predictor"]
+__all__ = ["RUNTIMES", "Prediction", "Predictor"]
+
+RUNTIMES = ("auto", "torch", "onnxruntime")
 
 IMAGE_SIZE, PAD = 64, 5  # the dataset's crops (garmentnet.data.format.IMAGE_SIZE, paper: 5 px)
 
@@ -33,9 +40,28 @@ IMAGE_SIZE, PAD = 64, 5  # the dataset's crops (garmentnet.data.format.IMAGE_SIZ
 class Predictor:
     """Wraps a loaded :class:`~garmentnet.module.GarmentModule` (eval mode, no grad)."""
 
-    def __init__(self, module, *, device: str | torch.device = "cpu"):
+    def __init__(
+        self,
+        module,
+        *,
+        device: str | torch.device = "cpu",
+        runtime: str = "torch",
+        threads: int | None = None,
+    ):
+        if runtime not in RUNTIMES:
+            raise UserError(f"runtime={runtime}: choose one of {', '.join(RUNTIMES)}")
         self.module = module.to(device).eval()
         self.device = torch.device(device)
+        if runtime == "auto":
+            runtime = "onnxruntime" if self.device.type == "cpu" else "torch"
+        if runtime == "onnxruntime" and self.device.type != "cpu":
+            raise UserError(f"runtime=onnxruntime runs on the CPU, not device={device}")
+        self.runtime = runtime
+        self._onnx = None
+        if runtime == "onnxruntime":
+            from garmentnet.infer.onnx_runtime import OnnxOffsets
+
+            self._onnx = OnnxOffsets(self.module, threads=threads)
         h = module.hparams
         self.garment = str(h.garment)
         self.representation = str(h.representation)
@@ -49,7 +75,14 @@ class Predictor:
 
     @classmethod
     def load(
-        cls, path, *, garment: str | None = None, device: str = "cpu", warmup: bool = True
+        cls,
+        path,
+        *,
+        garment: str | None = None,
+        device: str = "cpu",
+        warmup: bool = True,
+        runtime: str = "torch",
+        threads: int | None = None,
     ) -> Predictor:
         """Load ``path``; with ``garment`` given, a checkpoint of another garment is a UserError.
 
@@ -64,7 +97,7 @@ class Predictor:
             raise UserError(
                 f"{path}: a checkpoint for garment {got!r}, but garment={garment} was asked"
             )
-        predictor = cls(module, device=device)
+        predictor = cls(module, device=device, runtime=runtime, threads=threads)
         if warmup:
             predictor.offsets(torch.zeros(1, predictor.num_views, 3, IMAGE_SIZE, IMAGE_SIZE))
         return predictor
@@ -77,7 +110,7 @@ class Predictor:
             "space": str(h.space), "input": self.input, "views": self.views,
             "num_vertices": int(h.num_vertices), "num_faces": int(h.num_faces),
             "faces_hash": self.faces_hash,
-            "experiment": (h.config or {}).get("experiment_name"),
+            "experiment": (h.config or {}).get("experiment_name"), "runtime": self.runtime,
         }  # fmt: skip
 
     # -- preprocessing ---------------------------------------------------------------------------
@@ -115,10 +148,8 @@ class Predictor:
     @torch.inference_mode()
     def offsets(self, x: torch.Tensor, *, batch_size: int = 64) -> np.ndarray:
         """(B, S, 3, 64, 64) -> offsets (B, n, 3) float64 metres (network, PCA decode, denormalize)."""
-        out = [
-            self.module.predict_offsets(x[i : i + batch_size].to(self.device)).cpu()
-            for i in range(0, len(x), batch_size)
-        ]
+        net = self._onnx or (lambda images: self.module.predict_offsets(images.to(self.device)))
+        out = [net(x[i : i + batch_size]).cpu() for i in range(0, len(x), batch_size)]
         return torch.cat(out).double().numpy()
 
     def vertices(

@@ -225,6 +225,7 @@ def _predict(cfg: DictConfig) -> dict:
     predictor = Predictor.load(
         Path(str(cfg.ckpt)).expanduser(), garment=cfg.garment.name if cfg.get("garment") else None,
         device=_device(str(cfg.device), cfg.get("threads")),
+        runtime=str(cfg.get("runtime", "auto")), threads=cfg.get("threads"),
     )  # fmt: skip
     _preload_writers()
     if kind == "photo" and len(photos) != predictor.num_views:
