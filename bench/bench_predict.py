@@ -7,9 +7,11 @@ run ``--runs`` times in one process through the real task (``garmentnet.tasks.pr
 what ``predict.py`` does, checkpoint loading included, excluded from the stages); the figures are
 medians over the runs after the first, with the first (cold) run recorded too.
 
-Configurations: a GfG checkpoint (pooled head) — the headline —, a GfB checkpoint dressing an
-anny body (interpenetration removal runs), and the network alone with the paper's flatten head
-(159 M parameters, untrained, in-process: its speed does not depend on the weights).
+Configurations: a GfG checkpoint (pooled head) — the headline, with predict.py's default
+``runtime=auto`` (ONNX Runtime on a CPU) —, the same with ``runtime=torch`` (its baseline), a GfB
+checkpoint dressing an anny body (interpenetration removal runs), and the network alone with
+the paper's flatten head in eager torch (159 M parameters, untrained, in-process: its speed
+does not depend on the weights).
 
     python bench/bench_predict.py [--dataset DIR] [--ckpt GFG.ckpt] [--gfb-ckpt GFB.ckpt]
                                   [--image PHOTO.png] [--runs 7]     # -> bench/results/predict.json
@@ -201,14 +203,25 @@ def main() -> int:
         gfb = args.gfb_ckpt or train_ckpt(root, tmp / "gfb", "t1_gfb_full")
         image = args.image or render_photo(root, tmp)
         common = [f"image={image}", "segment=auto", "threads=1", "device=cpu"]
+        # predict.py exports the network to ONNX once per checkpoint (cached): keep it in tmp
+        os.environ["GARMENTNET_ONNX_CACHE"] = str(tmp / "onnx_cache")
         results = [
             bench_task("photo_gfg", [f"ckpt={gfg}", *common], args.runs, tmp),
+            # the baseline of runtime=auto (ONNX Runtime on a CPU): the same run in eager torch
+            bench_task(
+                "photo_gfg_runtime_torch", [f"ckpt={gfg}", *common, "runtime=torch"], args.runs, tmp
+            ),  # fmt: skip
             bench_task(
                 "photo_gfb_dress_body", [f"ckpt={gfb}", *common, "body.weight=0.7"], args.runs, tmp
             ),  # fmt: skip
         ]
         for row in results:
             print(json.dumps(row), flush=True)
+    ratio = {
+        "network_torch_vs_onnxruntime": round(
+            results[1]["stages_ms_median"]["network"] / results[0]["stages_ms_median"]["network"], 2
+        ),
+    }
     if not args.no_flatten:
         results.append(bench_flatten())
         print(json.dumps(results[-1]), flush=True)
@@ -234,6 +247,7 @@ def main() -> int:
         "targets": TARGETS,
         "units": "milliseconds; medians over the warm runs (all but the first)",
         "results": results,
+        "ratios": ratio,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp_out = args.out.with_name(f".{args.out.name}.tmp")

@@ -13,7 +13,9 @@ machine's drifting load hits every case alike; speed-ups are ratios of medians i
   (``--compile``; minutes of compilation on a CPU), on-device augmentation.
 - **models**: two-view late fusion with separate towers run in a loop vs as one ``vmap``
   call vs shared towers (views folded into the batch); the paper-faithful flatten head.
-- **inference**: compact head at batch 1 and batch 256 (ms per batch and per image).
+- **inference**: the compact model's image -> offsets graph at batch 1 and batch 256 (ms per
+  batch and per image) in eager PyTorch and in ONNX Runtime (``predict.py runtime=auto`` on a
+  CPU), the flatten head at batch 1.
 
     python bench/bench_train.py [--data DIR] [--quick]   # writes bench/results/train.json
 
@@ -47,6 +49,7 @@ from train_cases import (  # noqa: E402
     interleaved,
     make_dm,
     make_module,
+    onnx_infer_ms,
     sps,
     write_synthetic,
 )
@@ -218,23 +221,52 @@ def main() -> int:
     }
 
     # -- inference --------------------------------------------------------------------------------
+    # The image -> offsets graph (network, decode, denormalize) in eager PyTorch and in ONNX
+    # Runtime, the runtime predict.py uses on a CPU (runtime=auto); batch 1 at one thread and at
+    # all threads (ONNX Runtime's intra-op pool), batch 256 at all threads.
+    from garmentnet.infer.onnx_runtime import OnnxOffsets
+
     runs1, runs256 = (10, 2) if args.quick else (30, 3)
-    b256 = infer_ms(comp, 256, runs256)
     threads_now = torch.get_num_threads()
-    torch.set_num_threads(1)  # batch 1 is many small ops: one thread avoids OpenMP barriers
-    batch1_one_thread = infer_ms(comp, 1, runs1)
-    torch.set_num_threads(threads_now)
-    fig["infer_ms"] = {
-        "compact_batch1_1thread": batch1_one_thread,
-        "compact_batch1": infer_ms(comp, 1, runs1),
-        "compact_batch256_per_batch": b256,
-        "compact_batch256_per_image": round(b256 / 256, 3),
-        "flatten_batch1": infer_ms(flat, 1, max(5, runs1 // 3)),
+    comp.eval()
+    t0 = time.perf_counter()
+    ort_1 = OnnxOffsets(comp, threads=1)
+    export_s = time.perf_counter() - t0
+    ort_n = OnnxOffsets.from_bytes(ort_1.onnx_bytes, threads=cores)
+    ms: dict = {}
+    for _ in range(2):  # two interleaved rounds, the lower median kept: the box's load drifts
+        b256 = infer_ms(comp, 256, runs256)
+        torch.set_num_threads(1)  # batch 1 is many small ops: one thread avoids OpenMP barriers
+        rnd = {
+            "compact_batch1_1thread": infer_ms(comp, 1, runs1),
+            "compact_batch1_onnxruntime_1thread": onnx_infer_ms(ort_1, 1, runs1),
+        }
+        torch.set_num_threads(threads_now)
+        rnd |= {
+            "compact_batch1": infer_ms(comp, 1, runs1),
+            "compact_batch1_onnxruntime": onnx_infer_ms(ort_n, 1, runs1),
+            "compact_batch256_per_batch": b256,
+            "compact_batch256_onnxruntime_per_batch": onnx_infer_ms(ort_n, 256, runs256),
+        }
+        ms = {k: min(v, ms.get(k, v)) for k, v in rnd.items()}
+    ms["compact_batch256_per_image"] = round(ms["compact_batch256_per_batch"] / 256, 3)
+    ms["compact_batch256_onnxruntime_per_image"] = round(
+        ms["compact_batch256_onnxruntime_per_batch"] / 256, 3
+    )
+    ms["flatten_batch1"] = infer_ms(flat, 1, max(5, runs1 // 3))
+    fig["infer_ms"] = ms
+    fig["onnx_export_s"] = round(export_s, 1)
+    fig["onnx_size_mb"] = round(ort_1.size_bytes / 1e6, 1)
+    fig["ratio_onnxruntime_vs_eager_batch1"] = {
+        "1thread": round(
+            ms["compact_batch1_1thread"] / ms["compact_batch1_onnxruntime_1thread"], 2
+        ),
+        "all_threads": round(ms["compact_batch1"] / ms["compact_batch1_onnxruntime"], 2),
     }
     fig["ratio_flatten_vs_compact_batch1_latency"] = round(
-        fig["infer_ms"]["flatten_batch1"] / fig["infer_ms"]["compact_batch1"], 2
+        ms["flatten_batch1"] / ms["compact_batch1"], 2
     )
-    del heads, flat
+    del heads, flat, ort_1, ort_n
 
     best_compact = max(o.values())
     best_compact = max(best_compact, paths["on_device+channels_last"])
@@ -247,7 +279,11 @@ def main() -> int:
             "dataloader_memory"
         ]
         >= 1.5,
-        "compact_infer_batch1": min(fig["infer_ms"]["compact_batch1"], batch1_one_thread)
+        # the path predict.py takes on a CPU (runtime=auto: ONNX Runtime), at its default of
+        # one thread; the eager figures above are its baseline
+        "compact_infer_batch1": ms["compact_batch1_onnxruntime_1thread"]
+        <= TARGETS["compact_infer_ms_batch1_max"],
+        "compact_infer_batch1_eager_torch": min(ms["compact_batch1"], ms["compact_batch1_1thread"])
         <= TARGETS["compact_infer_ms_batch1_max"],
     }
     report = {

@@ -173,11 +173,21 @@ def data_only(loader, n_batches: int) -> float:
 
 
 def infer_ms(module, batch: int, runs: int) -> float:
-    net = module.net.eval()
-    x = torch.rand(batch, 1, 3, 64, 64)
+    """Median ms of ``module.predict_offsets`` (network, decode, denormalize) in eager PyTorch:
+    the graph :func:`onnx_infer_ms` times in ONNX Runtime."""
+    module.eval()
+    x = torch.rand(batch, int(module.hparams.num_views), 3, 64, 64)
     with torch.inference_mode():
         for _ in range(3):
-            net(x)
-        t = timed(lambda: net(x), runs)
-    module.net.train()
+            module.predict_offsets(x)
+        t = timed(lambda: module.predict_offsets(x), runs)
+    module.train()
     return round(1e3 * statistics.median(t), 3)
+
+
+def onnx_infer_ms(net, batch: int, runs: int) -> float:
+    """Median ms of an :class:`~garmentnet.infer.onnx_runtime.OnnxOffsets` session."""
+    x = np.random.default_rng(0).random((batch, net.views, 3, 64, 64), dtype=np.float32)
+    for _ in range(3):
+        net.run_numpy(x)
+    return round(1e3 * statistics.median(timed(lambda: net.run_numpy(x), runs)), 3)

@@ -206,3 +206,10 @@ def test_export_refuses_a_mismatch(dm, monkeypatch):
     monkeypatch.setattr(OnnxOffsets, "run_numpy", lambda self, x: real(self, x) + 1e-3)
     with pytest.raises(UserError, match="ONNX export differs from PyTorch"):
         export_onnx(module)
+
+
+def test_auto_runtime_keeps_torch_for_the_flatten_head(dm):
+    """runtime=auto: ONNX Runtime measured slower for the 637 MB flatten head (43.6 vs 35.4 ms)."""
+    model = model_config("squeezenet") | {"head": "flatten"}
+    p = Predictor(make_module(dm, model), runtime="auto")
+    assert p.runtime == "torch" and p._onnx is None

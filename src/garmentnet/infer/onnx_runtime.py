@@ -15,8 +15,8 @@ self-contained deployable file too:
     net = OnnxOffsets(module, threads=1)   # (B, S, 3, 64, 64) float -> (B, n, 3) metres
 
 A module loaded from a checkpoint is exported once: the graph is cached in
-``$GARMENTNET_ONNX_CACHE`` (default ``$GARMENTNET_CACHE/onnx``, ``~/.cache/garmentnet/onnx``), keyed by the checkpoint's bytes and
-the torch / onnxruntime versions, so the next ``predict.py`` on that checkpoint starts in
+``$GARMENTNET_ONNX_CACHE`` (default ``$GARMENTNET_CACHE/onnx``, ``~/.cache/garmentnet/onnx``), keyed by the checkpoint file (path, size,
+modification time) and the torch / onnxruntime versions, so the next ``predict.py`` on that checkpoint starts in
 milliseconds instead of the export's ~6 s.
 """
 
@@ -150,6 +150,7 @@ class OnnxOffsets:
         shape = self.session.get_inputs()[0].shape  # ['batch', S, 3, 64, 64]
         self.views = int(shape[1])
         self.num_vertices = num_vertices
+        self.onnx_bytes = data  # the serialized model (to save it, or to open another session)
         self.size_bytes = len(data)
 
     def run_numpy(self, images: np.ndarray) -> np.ndarray:
@@ -172,10 +173,14 @@ def cache_path(module) -> Path | None:
     ckpt = getattr(module, "checkpoint_path", None)
     if ckpt is None or not Path(ckpt).is_file():
         return None
-    h = hashlib.sha256(f"{EXPORT_VERSION}:{torch.__version__}:{onnxruntime.__version__}".encode())
-    with open(ckpt, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 22), b""):
-            h.update(block)
+    # keyed like make or ccache's direct mode, by the file's identity and mtime: hashing the bytes
+    # of a 637 MB (flatten head) checkpoint would cost 1.5 s per load
+    stat = Path(ckpt).stat()
+    key = (
+        f"{EXPORT_VERSION}:{torch.__version__}:{onnxruntime.__version__}:"
+        f"{Path(ckpt).resolve()}:{stat.st_size}:{stat.st_mtime_ns}"
+    )
+    h = hashlib.sha256(key.encode())
     root = Path(os.environ.get("GARMENTNET_CACHE", Path.home() / ".cache" / "garmentnet"))
     root = Path(os.environ.get("GARMENTNET_ONNX_CACHE", root / "onnx"))
     return root / f"{h.hexdigest()[:32]}.onnx"
