@@ -4,10 +4,11 @@ Families: single view (SqueezeNet), two views late-fused (viewMaxPool, viewConca
 channel-concatenated (early fusion); heads: flatten (the paper's), pooled, lowrank (compact);
 spaces: full (3n = 19308 outputs for the T-shirt) or PCA (l = 1000). Training: batch 64, Adam
 (fused where named), Eq. 1 (full) or Eq. 2 (PCA) on synthetic tensors of the real shapes — a
-benchmark, not a dataset. Inference: ``torch.inference_mode`` at batch 1 and 256, medians.
+benchmark, not a dataset. Inference: ``torch.inference_mode`` at batch 1 and 256, medians, and
+the same network exported to ONNX Runtime (``predict.py runtime=auto`` on a CPU), same threads.
 
 Each case runs in its own process (``--case NAME``), so ``peak_rss_mb`` (the process's maximum
-resident set, ``getrusage``) is that model's own, with the bare torch process (``base_rss_mb``)
+resident set, ``getrusage``, read before the ONNX export) is that model's own, with the bare torch process (``base_rss_mb``)
 beside it. Ratios against each baseline are of medians from this same run.
 
     python bench/bench_models.py            # every case -> bench/results/models.json
@@ -33,6 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from benchlib import machine_info  # noqa: E402
 
+from garmentnet.infer.onnx_runtime import serialize, session  # noqa: E402
 from garmentnet.losses import vertex_mse, weighted_pca_l1  # noqa: E402
 from garmentnet.models import (  # noqa: E402
     ChannelConcatRegressor,
@@ -120,6 +122,13 @@ def run_case(name: str, quick: bool) -> dict:
     with torch.inference_mode():
         infer1 = _timed(lambda: model(x1), 5, 10 if quick else 30)
         infer256 = _timed(lambda: model(x256), 1, 2 if quick else 3)
+    peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # before the export
+    opt.state.clear()  # the Adam moments are not needed for the export
+    # the same network in ONNX Runtime (predict.py's runtime on a CPU), same threads
+    ort = session(serialize(model, x1, output="out"), threads=torch.get_num_threads())
+    a1, a256 = x1.numpy(), x256.numpy()
+    ort1 = _timed(lambda: ort.run(None, {"images": a1}), 5, 10 if quick else 30)
+    ort256 = _timed(lambda: ort.run(None, {"images": a256}), 1, 2 if quick else 3)
     return {
         "name": name,
         "views": views,
@@ -133,7 +142,12 @@ def run_case(name: str, quick: bool) -> dict:
         "infer_ms_batch1": round(1e3 * statistics.median(infer1), 2),
         "infer_ms_batch1_min": round(1e3 * min(infer1), 2),
         "infer_ms_per_image_batch256": round(1e3 * statistics.median(infer256) / 256, 3),
-        "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+        "onnxruntime_ms_batch1": round(1e3 * statistics.median(ort1), 2),
+        "onnxruntime_ms_per_image_batch256": round(1e3 * statistics.median(ort256) / 256, 3),
+        "ratio_eager_vs_onnxruntime_batch1": round(
+            statistics.median(infer1) / statistics.median(ort1), 2
+        ),
+        "peak_rss_mb": round(peak_rss, 1),
         "base_rss_mb": round(base_rss, 1),
         "loadavg_1min_after": round(os.getloadavg()[0], 2),
     }

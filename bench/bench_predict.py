@@ -163,23 +163,34 @@ def bench_task(name: str, overrides: list[str], runs: int, tmp: Path) -> dict:
 
 
 def bench_flatten(steps: int = 20) -> dict:
-    """Batch-1 network time of the paper's flatten head (full space, 3 x 6436 outputs), 1 thread."""
+    """Batch-1 network time of the paper's flatten head (full space, 3 x 6436 outputs), 1 thread,
+    in eager torch and in ONNX Runtime (why runtime=auto keeps torch for this head)."""
     import torch
 
+    from garmentnet.infer.onnx_runtime import serialize, session
     from garmentnet.models import SqueezeNetRegressor, count_parameters
 
     torch.set_num_threads(1)
     net = SqueezeNetRegressor(3 * 6436, head="flatten").eval()
     x = torch.rand(1, 1, 3, 64, 64)
-    times = []
-    with torch.inference_mode():
+
+    def timed(fn) -> list[float]:
+        times = []
         for i in range(steps + 3):
             t0 = time.perf_counter()
-            net(x)
+            fn()
             if i >= 3:
                 times.append(1e3 * (time.perf_counter() - t0))
+        return times
+
+    with torch.inference_mode():
+        eager = timed(lambda: net(x))
+    ort = session(serialize(net, x, output="out"), threads=1)
+    onnx = timed(lambda: ort.run(None, {"images": x.numpy()}))
     return {"name": "network_only_flatten_head_full_space", "params": count_parameters(net),
-            "ms_median": round(statistics.median(times), 2), "ms_best": round(min(times), 2)}  # fmt: skip
+            "ms_median": round(statistics.median(eager), 2), "ms_best": round(min(eager), 2),
+            "onnxruntime_ms_median": round(statistics.median(onnx), 2),
+            "onnxruntime_ms_best": round(min(onnx), 2)}  # fmt: skip
 
 
 def main() -> int:

@@ -29,7 +29,7 @@ device: auto          # auto (cuda if available) | cpu | cuda
 runtime: auto         # auto (onnxruntime on the CPU, torch on CUDA or for the flatten head) | torch
                       #   | onnxruntime: the network exported at the first load (~6 s, then cached)
                       #   and run by ONNX Runtime, 3.2x faster at batch 1 on the CPU (compact model
-                      #   1.95 vs 6.27 ms, bench/results/train.json); slower for the flatten head
+                      #   1.95 vs 6.27 ms, bench/results/train.json); no faster for the flatten head
 threads: 1            # CPU threads for torch and ONNX Runtime (null: their default). One thread
                       #   runs the batch-1 compact model in 3.0 ms (ONNX Runtime) / 6.6 ms (torch);
                       #   more can stall on shared cores (torch measured 7-360 ms with 2)

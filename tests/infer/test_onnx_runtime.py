@@ -209,7 +209,7 @@ def test_export_refuses_a_mismatch(dm, monkeypatch):
 
 
 def test_auto_runtime_keeps_torch_for_the_flatten_head(dm):
-    """runtime=auto: ONNX Runtime measured slower for the 637 MB flatten head (43.6 vs 35.4 ms)."""
+    """runtime=auto: ONNX Runtime is no faster for the 637 MB flatten head at one thread."""
     model = model_config("squeezenet") | {"head": "flatten"}
     p = Predictor(make_module(dm, model), runtime="auto")
     assert p.runtime == "torch" and p._onnx is None

@@ -38,7 +38,7 @@ from torch import nn
 
 from garmentnet.cli import UserError, one_line_errors
 
-__all__ = ["OnnxOffsets", "export_onnx", "main"]
+__all__ = ["OnnxOffsets", "export_onnx", "main", "serialize", "session"]
 
 IMAGE_SIZE = 64
 TOLERANCE_M = 1e-5  # largest |ONNX − PyTorch| offset accepted at export (metres: 0.01 mm)
@@ -63,6 +63,37 @@ def _example(module) -> torch.Tensor:
     )
 
 
+def serialize(graph: nn.Module, example: torch.Tensor, *, output: str = "offsets") -> bytes:
+    """``graph`` traced by torch.export on ``example (B, S, 3, 64, 64)`` as ONNX bytes; the batch
+    axis stays dynamic. Input name ``images``."""
+    if len(example) < 2:  # torch.export specializes a size-1 dimension: trace a batch of 2
+        example = example.expand(2, *example.shape[1:]).contiguous()
+    batch = torch.export.Dim("batch", min=1, max=65536)
+    # the exporter logs its steps and warns about unrelated optional packages (torchvision ops)
+    with warnings.catch_warnings(), _quiet_logs(), torch.no_grad():
+        warnings.simplefilter("ignore")
+        program = torch.onnx.export(
+            graph, (example,), input_names=["images"], output_names=[output],
+            dynamic_shapes=({0: batch},), dynamo=True, verbose=False,
+        )  # fmt: skip
+        buffer = io.BytesIO()
+        program.save(buffer)
+    return buffer.getvalue()
+
+
+def session(data: bytes, *, threads: int | None = None):
+    """An ONNX Runtime CPU session over ``data`` (all graph optimizations; ``threads`` intra-op
+    threads, None: its default)."""
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
+    options.inter_op_num_threads = 1
+    if threads:
+        options.intra_op_num_threads = int(threads)
+    return ort.InferenceSession(data, options, providers=["CPUExecutionProvider"])
+
+
 def export_onnx(module) -> bytes:
     """Serialize ``module.predict_offsets`` to ONNX (dynamic batch) and check it against PyTorch.
 
@@ -70,18 +101,9 @@ def export_onnx(module) -> bytes:
     module = module.cpu().eval()
     graph = _PredictOffsets(module).eval()
     x = _example(module)
-    batch = torch.export.Dim("batch", min=1, max=65536)
-    # the exporter logs its steps and warns about unrelated optional packages (torchvision ops)
-    with warnings.catch_warnings(), _quiet_logs(), torch.no_grad():
-        warnings.simplefilter("ignore")
-        program = torch.onnx.export(
-            graph, (x,), input_names=["images"], output_names=["offsets"],
-            dynamic_shapes={"images": {0: batch}}, dynamo=True, verbose=False,
-        )  # fmt: skip
-        buffer = io.BytesIO()
-        program.save(buffer)
+    data = serialize(graph, x)
+    with torch.no_grad():
         expected = graph(x).numpy()
-    data = buffer.getvalue()
     got = OnnxOffsets.from_bytes(data, threads=1).run_numpy(x.numpy())
     err = float(np.abs(got - expected).max())
     if not np.isfinite(err) or err > TOLERANCE_M:
@@ -139,14 +161,7 @@ class OnnxOffsets:
             raise UserError(f"{path}: not an ONNX model ({str(e).splitlines()[0][:200]})") from None
 
     def _init(self, data: bytes, threads: int | None, *, num_vertices: int | None) -> None:
-        import onnxruntime as ort
-
-        options = ort.SessionOptions()
-        options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
-        options.inter_op_num_threads = 1
-        if threads:
-            options.intra_op_num_threads = int(threads)
-        self.session = ort.InferenceSession(data, options, providers=["CPUExecutionProvider"])
+        self.session = session(data, threads=threads)
         shape = self.session.get_inputs()[0].shape  # ['batch', S, 3, 64, 64]
         self.views = int(shape[1])
         self.num_vertices = num_vertices
