@@ -28,10 +28,10 @@ smooth: 0.0           # video: Gaussian sigma (frames) of the vertex trajectorie
 device: auto          # auto (cuda if available) | cpu | cuda
 runtime: auto         # auto (onnxruntime on the CPU, torch on CUDA or for the flatten head) | torch
                       #   | onnxruntime: the network exported at the first load (~6 s, then cached)
-                      #   and run by ONNX Runtime, 3.2x faster at batch 1 on the CPU (compact model
-                      #   1.95 vs 6.27 ms, bench/results/train.json); no faster for the flatten head
+                      #   and run by ONNX Runtime, 2.2x faster at batch 1 on one CPU thread (compact
+                      #   model 2.93 vs 6.51 ms, bench/results/train.json); no faster for the flatten head
 threads: 1            # CPU threads for torch and ONNX Runtime (null: their default). One thread
-                      #   runs the batch-1 compact model in 3.0 ms (ONNX Runtime) / 6.6 ms (torch);
+                      #   runs the batch-1 compact model in 2.9 ms (ONNX Runtime) / 6.5 ms (torch);
                       #   more can stall on shared cores (torch measured 7-360 ms with 2)
 preview: true         # preview.png (+ preview.gif for a sequence)
 preview_size: 256     # pixels per preview panel

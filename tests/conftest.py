@@ -71,6 +71,18 @@ def tiny_dress_dataset(tmp_path_factory) -> Path:
     return _tiny(tmp_path_factory, "dress")
 
 
+def fit_one_batch(module, dm, callbacks) -> None:
+    """One training batch and one validation batch on the CPU, quietly (checkpoint fixtures)."""
+    import lightning as L
+
+    trainer = L.Trainer(
+        accelerator="cpu", max_epochs=1, limit_train_batches=1, limit_val_batches=1,
+        logger=False, enable_progress_bar=False, enable_model_summary=False,
+        callbacks=callbacks, num_sanity_val_steps=0,
+    )  # fmt: skip
+    trainer.fit(module, datamodule=dm)
+
+
 @pytest.fixture(scope="session")
 def python() -> str:
     return sys.executable

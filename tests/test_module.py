@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from conftest import fit_one_batch
 from garmentnet.checkpoint import CheckpointError, check_template, load, read
 from garmentnet.data.datamodule import GarmentDataModule
 from garmentnet.module import GarmentModule
@@ -111,18 +112,12 @@ def test_gfb_needs_the_anchor(tiny_dataset):
 
 @pytest.fixture(scope="module")
 def saved(dm, tmp_path_factory):
-    import lightning as L
     from lightning.pytorch.callbacks import ModelCheckpoint
 
     out = tmp_path_factory.mktemp("ckpt")
     module = make(dm)
     cb = ModelCheckpoint(dirpath=out, filename="best", monitor="val/mse_mm2", save_last=True)
-    trainer = L.Trainer(
-        accelerator="cpu", max_epochs=1, limit_train_batches=1, limit_val_batches=1,
-        logger=False, enable_progress_bar=False, enable_model_summary=False, callbacks=[cb],
-        num_sanity_val_steps=0,
-    )  # fmt: skip
-    trainer.fit(module, datamodule=dm)
+    fit_one_batch(module, dm, [cb])
     return out / "best.ckpt", module
 
 

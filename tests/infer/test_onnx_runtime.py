@@ -11,6 +11,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
+from conftest import fit_one_batch
 from garmentnet.cli import UserError
 from garmentnet.data.datamodule import GarmentDataModule
 from garmentnet.infer.onnx_runtime import TOLERANCE_M, OnnxOffsets, cache_path, export_onnx
@@ -108,20 +109,15 @@ def test_decoding_and_tower_modes_export(dm, name, overrides, space):
 @pytest.fixture(scope="module")
 def saved(dm, tmp_path_factory):
     """A compact checkpoint after one training step, written by Lightning as train.py does."""
-    import lightning as L
     from lightning.pytorch.callbacks import ModelCheckpoint
 
     from garmentnet.checkpoint import load
 
     out = tmp_path_factory.mktemp("onnx_ckpt")
     module = make_module(dm, model_config("squeezenet_compact")).train()
-    cb = ModelCheckpoint(dirpath=out, filename="best", save_weights_only=True)
-    trainer = L.Trainer(
-        accelerator="cpu", max_epochs=1, limit_train_batches=1, limit_val_batches=1,
-        logger=False, enable_progress_bar=False, enable_model_summary=False, callbacks=[cb],
-        num_sanity_val_steps=0,
-    )  # fmt: skip
-    trainer.fit(module, datamodule=dm)
+    fit_one_batch(
+        module, dm, [ModelCheckpoint(dirpath=out, filename="best", save_weights_only=True)]
+    )
     return load(out / "best.ckpt")
 
 

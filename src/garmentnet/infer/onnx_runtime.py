@@ -3,10 +3,10 @@
 Why not PyTorch eager on the CPU: at batch 1 PyTorch's oneDNN heuristic sends every one of the
 SqueezeNet trunk's 26 small convolutions (64×64 input, 4×4 to 32×32 maps) to its im2col + GEMM
 fallback, and the compact decoder's (19308, 256) matrix-vector product is a separate call; the
-compact model takes 6.3 ms per image at batch 1 that way. ONNX Runtime runs the same graph with
-fused conv + ReLU kernels and prepacked weights: 1.9 ms with two threads, 3.0 ms with one
-(``bench/results/train.json``, ``infer_ms``). torch.compile with freezing was tried and gave
-6.0 ms. The exported graph is the whole image -> offsets map of
+compact model takes 6.2 ms per image at batch 1 that way (6.5 at one thread). ONNX Runtime runs
+the same graph with fused conv + ReLU kernels and prepacked weights: 2.0 ms with two threads,
+2.9 ms with one (``bench/results/train.json``, ``infer_ms``). torch.compile with freezing was
+tried and gave 6.0 ms. The exported graph is the whole image -> offsets map of
 :meth:`GarmentModule.predict_offsets` (network, PCA decode, denormalize), so it is a
 self-contained deployable file too:
 
@@ -15,9 +15,9 @@ self-contained deployable file too:
     net = OnnxOffsets(module, threads=1)   # (B, S, 3, 64, 64) float -> (B, n, 3) metres
 
 A module loaded from a checkpoint is exported once: the graph is cached in
-``$GARMENTNET_ONNX_CACHE`` (default ``$GARMENTNET_CACHE/onnx``, ``~/.cache/garmentnet/onnx``), keyed by the checkpoint file (path, size,
-modification time) and the torch / onnxruntime versions, so the next ``predict.py`` on that checkpoint starts in
-milliseconds instead of the export's ~6 s.
+``$GARMENTNET_ONNX_CACHE`` (default ``$GARMENTNET_CACHE/onnx``, ``~/.cache/garmentnet/onnx``),
+keyed by the checkpoint file (path, size, modification time) and the torch / onnxruntime
+versions, so the next ``predict.py`` on that checkpoint skips the export's ~6 s.
 """
 
 from __future__ import annotations

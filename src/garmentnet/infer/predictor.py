@@ -17,8 +17,8 @@ tensor conversion matches :class:`garmentnet.data.dataset.GarmentDataset` (rgb /
 silhouette is the mask repeated to 3 channels).
 
 ``runtime``: ``torch`` runs the module; ``onnxruntime`` exports the image -> offsets graph once
-at load (:mod:`garmentnet.infer.onnx_runtime`, ~6 s) and runs it in ONNX Runtime, 3.3× faster at
-batch 1 on the 2-core CPU (compact model: 1.9 vs 6.3 ms); ``auto`` picks onnxruntime on a CPU
+at load (:mod:`garmentnet.infer.onnx_runtime`, ~6 s, then cached) and runs it in ONNX Runtime,
+3.1× faster at batch 1 on the 2-core CPU (compact model: 2.0 vs 6.2 ms); ``auto`` picks onnxruntime on a CPU
 unless the head is the paper's flatten head (no faster there, and a 637 MB export).
 """
 
