@@ -18,8 +18,9 @@ silhouette is the mask repeated to 3 channels).
 
 ``runtime``: ``torch`` runs the module; ``onnxruntime`` exports the image -> offsets graph once
 at load (:mod:`garmentnet.infer.onnx_runtime`, ~6 s, then cached) and runs it in ONNX Runtime,
-3.1× faster at batch 1 on the 2-core CPU (compact model: 2.0 vs 6.2 ms); ``auto`` picks onnxruntime on a CPU
-unless the head is the paper's flatten head (no faster there, and a 637 MB export).
+3.1× faster at batch 1 on the 2-core CPU (compact model: 2.0 vs 6.2 ms); ``auto`` picks
+onnxruntime on a CPU unless the head is the paper's flatten head (no faster there, and a 637 MB
+export).
 """
 
 from __future__ import annotations
@@ -55,8 +56,8 @@ class Predictor:
         self.device = torch.device(device)
         if runtime == "auto":
             # ONNX Runtime wins where the convolutions dominate; the flatten head is one 637 MB
-            # matrix-vector product at memory bandwidth, no faster there at one thread (39.1 vs
-            # 37.6 ms, bench/results/predict.json) and its export costs 9 s and 637 MB of cache
+            # matrix-vector product at memory bandwidth, no faster there at one thread (37.8 vs
+            # 35.7 ms, bench/results/predict.json) and its export costs 9 s and 637 MB of cache
             head = (module.hparams.model or {}).get("head", "flatten")
             runtime = "onnxruntime" if self.device.type == "cpu" and head != "flatten" else "torch"
         if runtime == "onnxruntime" and self.device.type != "cpu":
