@@ -25,14 +25,13 @@ import resource
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from benchlib import machine_info  # noqa: E402
+from benchlib import machine_info, timed  # noqa: E402
 
 from garmentnet.infer.onnx_runtime import serialize, session  # noqa: E402
 from garmentnet.losses import vertex_mse, weighted_pca_l1  # noqa: E402
@@ -82,17 +81,6 @@ RATIOS = {  # ratio name -> (case, baseline case): samples/s of case / samples/s
 }
 
 
-def _timed(fn, warmup: int, steps: int) -> list[float]:
-    for _ in range(warmup):
-        fn()
-    out = []
-    for _ in range(steps):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return out
-
-
 def run_case(name: str, quick: bool) -> dict:
     """One case in this process: train steps, then batch-1 and batch-256 inference."""
     base_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -116,19 +104,19 @@ def run_case(name: str, quick: bool) -> dict:
 
     big = count_parameters(model) > 50e6
     model.train()
-    train = _timed(step, 2, (2 if quick else 4) if big else (3 if quick else 12))
+    train = timed(step, (2 if quick else 4) if big else (3 if quick else 12), 2)
     model.eval()
     x1, x256 = torch.rand(1, views, 3, 64, 64), torch.rand(256, views, 3, 64, 64)
     with torch.inference_mode():
-        infer1 = _timed(lambda: model(x1), 5, 10 if quick else 30)
-        infer256 = _timed(lambda: model(x256), 1, 2 if quick else 3)
+        infer1 = timed(lambda: model(x1), 10 if quick else 30, 5)
+        infer256 = timed(lambda: model(x256), 2 if quick else 3, 1)
     peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # before the export
     opt.state.clear()  # the Adam moments are not needed for the export
     # the same network in ONNX Runtime (predict.py's runtime on a CPU), same threads
     ort = session(serialize(model, x1, output="out"), threads=torch.get_num_threads())
     a1, a256 = x1.numpy(), x256.numpy()
-    ort1 = _timed(lambda: ort.run(None, {"images": a1}), 5, 10 if quick else 30)
-    ort256 = _timed(lambda: ort.run(None, {"images": a256}), 1, 2 if quick else 3)
+    ort1 = timed(lambda: ort.run(None, {"images": a1}), 10 if quick else 30, 5)
+    ort256 = timed(lambda: ort.run(None, {"images": a256}), 2 if quick else 3, 1)
     return {
         "name": name,
         "views": views,

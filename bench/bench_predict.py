@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from benchlib import cpu_model
+from benchlib import cpu_model, timed
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
@@ -174,19 +174,10 @@ def bench_flatten(steps: int = 20) -> dict:
     net = SqueezeNetRegressor(3 * 6436, head="flatten").eval()
     x = torch.rand(1, 1, 3, 64, 64)
 
-    def timed(fn) -> list[float]:
-        times = []
-        for i in range(steps + 3):
-            t0 = time.perf_counter()
-            fn()
-            if i >= 3:
-                times.append(1e3 * (time.perf_counter() - t0))
-        return times
-
     with torch.inference_mode():
-        eager = timed(lambda: net(x))
+        eager = [1e3 * t for t in timed(lambda: net(x), steps, warmup=3)]
     ort = session(serialize(net, x, output="out"), threads=1)
-    onnx = timed(lambda: ort.run(None, {"images": x.numpy()}))
+    onnx = [1e3 * t for t in timed(lambda: ort.run(None, {"images": x.numpy()}), steps, warmup=3)]
     return {"name": "network_only_flatten_head_full_space", "params": count_parameters(net),
             "ms_median": round(statistics.median(eager), 2), "ms_best": round(min(eager), 2),
             "onnxruntime_ms_median": round(statistics.median(onnx), 2),

@@ -1,10 +1,24 @@
-"""What every benchmark records about the machine it ran on (bench scripts import this)."""
+"""What every benchmark shares: the machine it ran on, and the timing loop (bench scripts import
+this)."""
 
 from __future__ import annotations
 
 import os
 import platform
+import time
 from pathlib import Path
+
+
+def timed(fn, runs: int, warmup: int = 0) -> list[float]:
+    """Seconds of ``runs`` calls of ``fn`` after ``warmup`` untimed ones."""
+    for _ in range(warmup):
+        fn()
+    out = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return out
 
 
 def cpu_model() -> str:

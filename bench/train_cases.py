@@ -18,6 +18,8 @@ import torch
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 
+from benchlib import timed  # noqa: E402
+
 from garmentnet.data.datamodule import GarmentDataModule  # noqa: E402
 from garmentnet.module import GarmentModule  # noqa: E402
 
@@ -133,15 +135,6 @@ class Trainer:
             total, _ = self.module.loss_fn(self.module._fields(batch))
         total.backward()
         self.opt.step()
-
-
-def timed(fn, n: int) -> list[float]:
-    out = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return out
 
 
 def interleaved(cases: dict, *, warmup: int, rounds: int, steps: int) -> dict[str, list[float]]:
