@@ -131,23 +131,22 @@ class OnnxOffsets:
     """
 
     def __init__(self, module, *, threads: int | None = None) -> None:
-        n = int(module.hparams.num_vertices)
         cache = cache_path(module)
         if cache is not None and cache.is_file():
             with contextlib.suppress(Exception):  # unreadable entry: export again, overwrite it
-                self._init(cache.read_bytes(), threads, num_vertices=n)
+                self._init(cache.read_bytes(), threads)
                 self.cached = True
                 return
         data = export_onnx(module)
         if cache is not None:
             _atomic_write(cache, data)
-        self._init(data, threads, num_vertices=n)
+        self._init(data, threads)
         self.cached = False
 
     @classmethod
     def from_bytes(cls, data: bytes, *, threads: int | None = None) -> OnnxOffsets:
         self = cls.__new__(cls)
-        self._init(data, threads, num_vertices=None)
+        self._init(data, threads)
         return self
 
     @classmethod
@@ -160,11 +159,10 @@ class OnnxOffsets:
         except Exception as e:  # onnxruntime raises its own types for a file that is not a model
             raise UserError(f"{path}: not an ONNX model ({str(e).splitlines()[0][:200]})") from None
 
-    def _init(self, data: bytes, threads: int | None, *, num_vertices: int | None) -> None:
+    def _init(self, data: bytes, threads: int | None) -> None:
         self.session = session(data, threads=threads)
         shape = self.session.get_inputs()[0].shape  # ['batch', S, 3, 64, 64]
         self.views = int(shape[1])
-        self.num_vertices = num_vertices
         self.onnx_bytes = data  # the serialized model (to save it, or to open another session)
         self.size_bytes = len(data)
 
