@@ -2,9 +2,11 @@
 
 Measures, in one run: seconds per sample end to end for one process, split into simulation,
 rendering and writing (from the job's own stage timers), and samples/s with two processes
-(joblib, one body each) against one process on the same work. Writes bench/results/generate.json.
+(joblib, one body each) against one process on the same work; and the same one-process job with
+the previous generator's weightless cloth (gravity off, VBD 5 x 5, its contact) as the baseline
+the gravity-on cost is compared against. Writes bench/results/generate.json.
 
-    python bench/bench_generate.py [--frames 24] [--variant auto]
+    python bench/bench_generate.py [--frames 40] [--variant auto]   (the demo preset's sequences)
 """
 
 from __future__ import annotations
@@ -20,6 +22,9 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+# the generator before cloth had weight: no gravity, VBD 5 x 5, Newton's averaged default contact
+GRAVITY_OFF = ["sim.gravity=[0,0,0]", "sim.substeps=5", "sim.iterations=5",
+               "sim.contact.contact_ke=5.125e4", "sim.contact.contact_kd=50.05"]  # fmt: skip
 
 
 def run(overrides: list[str]) -> float:
@@ -36,10 +41,10 @@ def run(overrides: list[str]) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--frames", type=int, default=24, help="recorded frames per sequence")
+    parser.add_argument("--frames", type=int, default=40, help="recorded frames per sequence")
     parser.add_argument("--variant", default="null", help="mitsuba variant (null: automatic)")
     args = parser.parse_args()
-    common = ["size=tiny", "motion.names=[walk]", f"motion.max_frames={args.frames}",
+    common = ["size=demo", "motion.names=[walk]", f"motion.max_frames={args.frames}",
               f"render.variant={args.variant}", "render.spp=16"]  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp:
         one = Path(tmp) / "one"
@@ -47,6 +52,9 @@ def main() -> None:
         manifest = json.loads((one / "manifest.json").read_text())
         samples = manifest["num_samples"]
         stages = manifest["last_job"]["stage_seconds"]
+        off = Path(tmp) / "off"
+        wall_off = run([*common, "body.num_bodies=2", f"out_dir={off}", *GRAVITY_OFF])
+        off_manifest = json.loads((off / "manifest.json").read_text())
         two = Path(tmp) / "two"
         wall_two = run([*common, "body.num_bodies=2", f"out_dir={two}", "-m", "jobs=2", "job=0,1",
                         "hydra/launcher=joblib", f"hydra.sweep.dir={Path(tmp) / 'sweep'}"])  # fmt: skip
@@ -62,7 +70,20 @@ def main() -> None:
         },
         "two_processes": {"wall_s": wall_two, "samples_per_s": samples_two / wall_two},
         "speedup_two_vs_one": (samples_two / wall_two) / (samples / wall_one),
-        "target_s_per_sample_per_core": 1.5,
+        "rejected_frames": manifest["rejected_frames"],
+        "gravity_off_baseline": {
+            "overrides": GRAVITY_OFF,
+            "samples": off_manifest["num_samples"],
+            "s_per_sample_end_to_end": wall_off / off_manifest["num_samples"],
+            "s_per_sample_by_stage": {
+                k: v / off_manifest["num_samples"]
+                for k, v in off_manifest["last_job"]["stage_seconds"].items()
+            },
+            "rejected_frames": off_manifest["rejected_frames"],
+        },
+        "gravity_on_vs_off_s_per_sample": (wall_one / samples)
+        / (wall_off / off_manifest["num_samples"]),
+        "target_s_per_sample_gravity_on": 2.5,
         "note": "end to end includes process start, anny/template loading and each sequence's "
         "morph + lead-in frames, which are simulated but not recorded",
     }

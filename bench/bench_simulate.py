@@ -1,13 +1,15 @@
 """Seconds per 30-fps frame of the full-resolution T-shirt on an animated anny body (CPU/GPU).
 
-The settled template (cached by ``load_template``) on the reference male body walks: 6 lead-in
-frames from rest, then the built-in walk. Each configuration (solver, substeps, iterations) gets a
+The settled template (cached by ``load_template``) on the reference male body walks in world
+coordinates with gravity and the generator's jersey fabric and contact: 6 lead-in frames from
+rest, then the built-in walk. The first configuration is the previous generator's weightless
+baseline (gravity off, 5 x 5, its contact), measured in the same run. Each configuration (solver, substeps, iterations) gets a
 warm-up run (kernel builds) and a timed run; quality is recorded next to speed (the fraction of
 vertices inside the body by the paper's Eq. 5 test, edge-length ratios to the template), since a
 fast solver that lets the shirt sink or stretch is no choice.
 
 Writes ``bench/results/simulate.json``. Usage:
-``python bench/bench_simulate.py [--frames N] [--configs vbd:5:5,style3d:5:5,style3d:2:5]``.
+``python bench/bench_simulate.py [--frames N] [--configs off:5:5,vbd:40:1]``.
 """
 
 from __future__ import annotations
@@ -27,18 +29,27 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=20, help="frames after the 6 lead-in frames")
     ap.add_argument(
         "--configs",
-        default="vbd:5:5,style3d:5:5,style3d:2:5",
-        help="solver:substeps:iterations, comma separated",
+        default="off:5:5,vbd:20:1,vbd:30:1,vbd:40:1,vbd:40:2",
+        help="solver:substeps:iterations, comma separated (solver 'off': vbd without gravity)",
     )
     args = ap.parse_args()
 
+    from dataclasses import replace
+
     import warp as wp
+    from omegaconf import OmegaConf
 
     from garmentnet.geometry.proximity import inside_body
     from garmentnet.synth.body import make_body, reference_phenotype
     from garmentnet.synth.garment import load_template
     from garmentnet.synth.motion import builtin_motion
-    from garmentnet.synth.simulate import default_device, simulate, unique_edges
+    from garmentnet.synth.simulate import cloth_params, default_device, simulate, unique_edges
+
+    conf = Path(__file__).resolve().parents[1] / "conf"
+    sim_cfg = OmegaConf.load(conf / "sim" / "vbd.yaml")
+    fabric = OmegaConf.load(conf / "garment" / "material" / "cotton_jersey.yaml")
+    knit = cloth_params(fabric, sim_cfg.contact, sim_cfg.gravity)
+    weightless = replace(knit, gravity=(0.0, 0.0, 0.0), contact_ke=5.125e4, contact_kd=50.05)
 
     lead_in = 6
     body = make_body(reference_phenotype("male"))
@@ -53,9 +64,11 @@ def main() -> None:
     for config in args.configs.split(","):
         solver, substeps, iterations = config.split(":")
         kw = dict(solver=solver, substeps=int(substeps), iterations=int(iterations))
+        params = weightless if solver == "off" else knit
+        run_kw = dict(kw, solver="vbd", params=params)
         try:
-            warm = simulate(template, body.faces, frames[:3], **kw)  # warm-up: kernel builds
-            res = simulate(template, body.faces, frames, **kw)
+            warm = simulate(template, body.faces, frames[:3], **run_kw)  # warm-up: kernel builds
+            res = simulate(template, body.faces, frames, **run_kw)
             v = res.vertices
             ratio = [np.linalg.norm(np.subtract(*v[i][e.T]), axis=1) / rest for i in range(len(v))]
             inside = [float(inside_body(v[i], frames[i], body.faces).mean()) for i in range(len(v))]

@@ -96,3 +96,18 @@ def test_evaluate_config_composes():
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose("evaluate", overrides=["ckpt_glob=x/**/best.ckpt", *PLAIN])
     assert cfg.ckpt_glob == "x/**/best.ckpt" and cfg.split == "test"
+
+
+GENERATE_GROUPS = ("garment", "garment/material", "body", "motion", "sim", "render", "size")
+
+
+@pytest.mark.parametrize(("group", "option"), [(g, o) for g in GENERATE_GROUPS for o in options(g)])
+def test_every_generate_option_composes_into_cloth_parameters(group, option):
+    from garmentnet.synth.simulate import cloth_params
+
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("generate", overrides=[f"{group}={option}"])
+    OmegaConf.to_container(cfg, resolve=True)
+    params = cloth_params(cfg.garment.material, cfg.sim.contact, cfg.sim.gravity)
+    assert params.gravity[2] < 0 and params.density > 0
+    assert cfg.garment.material.name in options("garment/material")

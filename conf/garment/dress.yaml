@@ -1,4 +1,8 @@
 # the project's generated dress (fitted bodice + flared knee-length skirt), on the female reference body
+defaults:
+  - material: cotton_poplin   # its fabric (conf/garment/material/; garment/material=NAME picks another)
+  - _self_
+
 name: dress
 template: dress
 gender: female

@@ -1,8 +1,18 @@
-# Newton cloth, VBD solver; the body is a kinematic collider following the skinned anny mesh
+# Newton cloth, VBD solver, world coordinates, gravity on; the body is a kinematic collider
+# following the skinned anny mesh. The fabric is the garment's `material` group.
+# 40 substeps x 1 iteration: VBD converges through substeps far more than through iterations
+# (bench/bench_cloth_physics.py; the sweep figure is in docs/generator.md).
 solver: vbd
-substeps: 5
-iterations: 5
+substeps: 40
+iterations: 1
 device: null          # null: cuda when present, else cpu
+gravity: [0.0, 0.0, -9.81]   # m/s², world, z up
+contact:              # cloth-body contact (ClothParams fields; see synth/simulate.py)
+  particle_radius: 8.0e-3    # m, cloth keeps this far off the skin
+  contact_gap: 1.0e-2        # m, detection distance beyond it
+  contact_ke: 2.0e3          # N/m: stiffer makes VBD's friction stick (tests/synth/test_physics.py)
+  contact_kd: 0.1            # N s/m, normal only
+  contact_mu: 0.3            # cotton on skin
 morph_frames: 8       # reference body -> this sequence's body, at rest
 lead_in_frames: 12    # rest pose -> the motion's first frame
 settle_frames: 4      # hold the first frame before recording

@@ -1,13 +1,25 @@
-"""Newton cloth on an animated anny body: a short lead-in from rest into a walk."""
+"""Newton cloth with weight on an animated anny body: a short lead-in from rest into a walk."""
+
+from pathlib import Path
 
 import numpy as np
 import pytest
+from omegaconf import OmegaConf
 
 from garmentnet.geometry.proximity import inside_body
 from garmentnet.synth.garment import GarmentTemplate, load_template
-from garmentnet.synth.simulate import SimError, simulate, unique_edges
+from garmentnet.synth.simulate import SimError, cloth_params, simulate, unique_edges
 
 LEAD_IN, MOTION = 6, 8
+CONF = Path(__file__).resolve().parents[2] / "conf"
+
+
+def generator_sim():
+    """The generator's solver settings and the T-shirt's fabric, as configured."""
+    sim = OmegaConf.load(CONF / "sim" / "vbd.yaml")
+    fabric = OmegaConf.load(CONF / "garment" / "material" / "cotton_jersey.yaml")
+    params = cloth_params(fabric, sim.contact, sim.gravity)
+    return dict(substeps=sim.substeps, iterations=sim.iterations, params=params)
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +36,7 @@ def scene():
 @pytest.mark.slow
 def test_simulate_follows_body(scene):
     body, template, frames = scene
-    res = simulate(template, body.faces, frames, substeps=5, iterations=5)
+    res = simulate(template, body.faces, frames, **generator_sim())
     v = res.vertices
     t = len(frames)
     assert v.shape == (t, 6436, 3) and v.dtype == np.float32 and res.valid.shape == (t,)

@@ -155,3 +155,19 @@ def test_non_manifold_garment_is_one_line(tmp_path):
 def test_out_dir_with_another_dataset_is_one_line(tiny_dress_dataset, tmp_path):
     done = run_generate("size=tiny", "garment=tshirt", f"out_dir={tiny_dress_dataset}")
     _one_line_error(done, str(tiny_dress_dataset))
+
+
+@pytest.mark.parametrize(
+    "override, needle",
+    [
+        ("garment.material.density=-0.1", "density"),
+        ("sim.contact.contact_ke=0", "contact_ke"),
+        ("sim.gravity=[0,nan,-9.81]", "gravity"),
+        ("sim.solver=xpbd", "sim.solver"),
+    ],
+)
+def test_bad_cloth_setting_is_one_line_and_writes_nothing(override, needle, tmp_path):
+    out = tmp_path / "out"
+    done = run_generate("size=tiny", override, f"out_dir={out}")
+    _one_line_error(done, needle)
+    assert not out.exists()

@@ -155,7 +155,10 @@ def settle(
     small = shrink_body(body, shrink)
     report.inside_shrunk = float(_Inside(small, body.faces)(rest)[0].mean())
     frames = grow_frames(small, body.vertices, grow, hold)
-    p = params or ClothParams(gravity=-9.81)  # scaled per frame by gravity_scale below
+    # the contact this settle was tuned with (Newton's averaged body + cloth contact material of
+    # earlier releases: ke (1e5 + 2.5e3) / 2, kd (0.1 + 100) / 2), so cached templates still hold;
+    # gravity is scaled per frame by gravity_scale below
+    p = params or ClothParams(contact_ke=5.125e4, contact_kd=50.05)
     sim = ClothSim(
         rest, faces, small, body.faces, substeps=5, iterations=5, device=device, params=p
     )

@@ -1,7 +1,8 @@
 """The generator: body -> motion -> cloth simulation -> rendering -> dataset shards.
 
-One *sequence* (a body playing one chunk of one motion) is one shard: simulated from the settled
-template, recorded at 30 fps, each valid frame rendered from a front and a back camera. Shards are
+One *sequence* (a body playing one chunk of one motion) is one shard: simulated with gravity from
+the garment hanging on the body at rest (:meth:`Generator.rest_start`, once per body), recorded at
+30 fps, each valid frame rendered from a front and a back camera. Shards are
 planned deterministically from the config, so a job that dies is resumed by re-running the same
 command (complete shards are kept), and the plan can be split over several processes or cluster
 jobs (``jobs``/``job``), whose shards one manifest then lists.
@@ -25,7 +26,7 @@ from garmentnet.synth import body as body_lib
 from garmentnet.synth import motion as motion_lib
 from garmentnet.synth import render as render_lib
 from garmentnet.synth.garment import GarmentTemplate, load_template
-from garmentnet.synth.simulate import simulate
+from garmentnet.synth.simulate import check_solver, cloth_params, simulate
 
 log = logging.getLogger(__name__)
 MIN_MASK_FRACTION = 0.02  # of the rendered frame: below this the garment is out of view
@@ -115,6 +116,9 @@ class Generator:
 
     def __init__(self, cfg):
         self.cfg = cfg
+        # bad cloth settings fail here, before a body is built or a shard is written
+        check_solver(cfg.sim.solver, cfg.sim.substeps, cfg.sim.iterations, cfg.motion.fps)
+        self.cloth = cloth_params(cfg.garment.material, cfg.sim.contact, cfg.sim.gravity)
         gender = cfg.body.gender
         self.reference_body = body_lib.make_body(body_lib.reference_phenotype(gender))
         self.template: GarmentTemplate = load_template(cfg.garment.template, self.reference_body)
@@ -132,11 +136,14 @@ class Generator:
             max_frames=cfg.motion.max_frames,
             chunk_frames=cfg.motion.chunk_frames,
         )
-        # the GfG reference: the settled template in the reference body's root frame
+        self._rest_starts: dict[int, np.ndarray] = {}
+        # the GfG reference: the template hanging on the reference body at rest (body 0 is the
+        # reference body unless a user body replaces the sampled ones), in its root frame
         self.ref_root = rest_root(self.reference_body, self.motions[0])
         inv = np.linalg.inv(self.ref_root)
+        hung = self.rest_start(0) if cfg.body.mesh is None else self.template.vertices
         self.dataset_template = {
-            "vertices": apply(inv, self.template.vertices.astype(np.float64)).astype(np.float32),
+            "vertices": apply(inv, hung.astype(np.float64)).astype(np.float32),
             "faces": self.template.faces,
             "body_vertices": apply(
                 inv, self.reference_body.rest_vertices.astype(np.float64)
@@ -158,43 +165,11 @@ class Generator:
             },
         )
 
-    def body_frames(self, plan: SequencePlan) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
-        """World body vertices for the whole simulation (morph + lead-in + settle + motion), the
-        garment's start positions, the index of the first recorded frame, and the world-from-root
-        transforms ``(T, 4, 4)`` of the recorded frames."""
-        sim = self.cfg.sim
-        body = self.bodies[plan.body_id]
-        motion = _slice(self.motions[plan.motion_id], plan.start, plan.stop)
-        seq = body.animate(motion, lead_in=sim.lead_in_frames)
-        # where the lead-in puts the rest pose in the world; the template follows it there
-        placement = rigid_fit(
-            body.rest_vertices.astype(np.float64), seq.vertices[0].astype(np.float64)
-        )
-        ref_world = apply(placement, self.reference_body.rest_vertices.astype(np.float64))
-        weights = np.linspace(0.0, 1.0, sim.morph_frames + 1)[:-1, None, None]
-        morph = (1 - weights) * ref_world[None] + weights * seq.vertices[0][None].astype(np.float64)
-        first = sim.lead_in_frames
-        settle = np.repeat(seq.vertices[first : first + 1], sim.settle_frames, axis=0)
-        frames = np.concatenate(
-            [morph, seq.vertices[:first], settle, seq.vertices[first:]], axis=0
-        ).astype(np.float32)
-        garment_start = apply(placement, self.template.vertices.astype(np.float64)).astype(
-            np.float32
-        )
-        return frames, garment_start, len(morph) + first + sim.settle_frames, seq.root[first:]
-
-    def run_sequence(self, plan: SequencePlan, rng: np.random.Generator) -> tuple[dict, dict]:
-        """Simulate and render one sequence; returns (arrays for the shard, meta)."""
+    def _simulate(self, body_id: int, frames: np.ndarray, start: np.ndarray):
         cfg = self.cfg
-        timings: dict[str, float] = {}
-        t0 = time.perf_counter()
-        frames, garment_start, record_from, roots = self.body_frames(plan)
-        timings["body"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        template = GarmentTemplate(self.template.name, garment_start, self.template.faces)
-        result = simulate(
-            template,
-            self.bodies[plan.body_id].faces,
+        return simulate(
+            self.template,
+            self.bodies[body_id].faces,
             frames,
             fps=cfg.motion.fps,
             substeps=cfg.sim.substeps,
@@ -202,8 +177,65 @@ class Generator:
             solver=cfg.sim.solver,
             device=cfg.sim.device,
             max_inside_fraction=cfg.sim.max_inside_fraction,
+            params=self.cloth,
+            start=start,
         )
-        timings["simulate"] = time.perf_counter() - t0
+
+    def rest_start(self, body_id: int) -> np.ndarray:
+        """(n, 3) the garment hanging on body ``body_id`` in its rest pose (rest coordinates).
+
+        The template, settled on the reference body without gravity, follows the body morphing
+        from the reference shape into this one (``sim.morph_frames``) with gravity on, then hangs
+        ``sim.settle_frames`` more. Gravity is along z and a sequence only yaws and moves the rest
+        pose, so every sequence of the body starts from this one result, placed rigidly: the
+        morph is simulated once per body, not once per sequence.
+        """
+        if body_id not in self._rest_starts:
+            sim = self.cfg.sim
+            ref = self.reference_body.rest_vertices.astype(np.float64)
+            rest = self.bodies[body_id].rest_vertices.astype(np.float64)
+            w = np.linspace(0.0, 1.0, sim.morph_frames + 1)[:, None, None]
+            hold = np.repeat(rest[None], sim.settle_frames, axis=0)
+            frames = np.concatenate([(1 - w) * ref + w * rest, hold]).astype(np.float32)
+            result = self._simulate(body_id, frames, self.template.vertices)
+            self._rest_starts[body_id] = result.vertices[-1]
+        return self._rest_starts[body_id]
+
+    def body_frames(self, plan: SequencePlan) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+        """World body vertices for the sequence's simulation (lead-in + settle + motion), the
+        garment's start positions, the index of the first recorded frame, and the world-from-root
+        transforms ``(T, 4, 4)`` of the recorded frames."""
+        sim = self.cfg.sim
+        body = self.bodies[plan.body_id]
+        motion = _slice(self.motions[plan.motion_id], plan.start, plan.stop)
+        seq = body.animate(motion, lead_in=sim.lead_in_frames)
+        # where the lead-in puts the rest pose in the world; the hanging garment follows it there
+        placement = rigid_fit(
+            body.rest_vertices.astype(np.float64), seq.vertices[0].astype(np.float64)
+        )
+        first = sim.lead_in_frames
+        settle = np.repeat(seq.vertices[first : first + 1], sim.settle_frames, axis=0)
+        frames = np.concatenate([seq.vertices[:first], settle, seq.vertices[first:]], axis=0)
+        start = apply(placement, self.rest_start(plan.body_id).astype(np.float64))
+        return (
+            frames.astype(np.float32),
+            start.astype(np.float32),
+            first + sim.settle_frames,
+            seq.root[first:],
+        )
+
+    def run_sequence(self, plan: SequencePlan, rng: np.random.Generator) -> tuple[dict, dict]:
+        """Simulate and render one sequence; returns (arrays for the shard, meta)."""
+        timings: dict[str, float] = {}
+        t0 = time.perf_counter()
+        self.rest_start(plan.body_id)  # simulated once per body; it counts as simulation
+        t_rest = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        frames, garment_start, record_from, roots = self.body_frames(plan)
+        timings["body"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        result = self._simulate(plan.body_id, frames, garment_start)
+        timings["simulate"] = time.perf_counter() - t0 + t_rest
         rejected: dict[str, int] = {}
         samples = []
         body_faces = self.bodies[plan.body_id].faces

@@ -10,9 +10,11 @@ not needed: the skinned mesh is the exact surface the paper's Eq. 5 test measure
 Building a Newton model and colouring its graph is slow (seconds), so :class:`ClothSim` is built
 once per (template, body topology) and reused across sequences via :meth:`ClothSim.run`.
 
-Solver: VBD (default) — see ``bench/bench_simulate.py`` for the measured choice. By default the
-simulation runs in a frame translating with the body's centroid and without gravity; both are
-measured compromises explained at :class:`ClothParams` and :func:`simulate`.
+Solver: VBD, in world coordinates, with gravity. It converges through substeps far more than
+through iterations (support from the shoulders travels a few edge rings per iteration), so the
+generator runs many substeps of one iteration; ``bench/bench_cloth_physics.py`` measures the
+choice and ``tests/synth/test_physics.py`` checks the solver against free fall, a hanging strip,
+friction on a slope and a drape.
 
 Each simulated frame is judged by :func:`frame_quality` (non-finite, stretched or inside the
 body), which lives with :func:`unique_edges` in :mod:`garmentnet.synth.frame_quality`; both are
@@ -28,7 +30,16 @@ import numpy as np
 
 from garmentnet.synth.frame_quality import frame_quality, unique_edges
 
-__all__ = ["ClothParams", "ClothSim", "SimError", "SimResult", "default_device", "simulate"]
+__all__ = [
+    "ClothParams",
+    "ClothSim",
+    "SimError",
+    "SimResult",
+    "check_solver",
+    "cloth_params",
+    "default_device",
+    "simulate",
+]
 
 
 class SimError(ValueError):
@@ -37,11 +48,18 @@ class SimError(ValueError):
 
 @dataclass(frozen=True)
 class ClothParams:
-    """Material and contact parameters, SI units (metres, kg, s). Defaults: a light cotton knit."""
+    """Material and contact parameters, SI units (metres, kg, s).
+
+    The defaults are the woven cotton of :mod:`garmentnet.synth.materials` with the contact the
+    generator uses; the membrane is Newton's stable Neo-Hookean with Lamé parameters
+    ``tri_ke`` (mu) and ``tri_ka`` (lambda), so a uniaxial strip has the 2D Young's modulus
+    :meth:`youngs_modulus`. Every stiffness, density and radius must be > 0; ``gravity`` is a
+    finite world vector in m/s² (z up).
+    """
 
     density: float = 0.2  # kg/m² areal density
-    tri_ke: float = 1.0e4  # membrane stretch stiffness
-    tri_ka: float = 1.0e4  # membrane area stiffness
+    tri_ke: float = 1.0e4  # N/m membrane Lamé mu
+    tri_ka: float = 1.0e4  # N/m membrane Lamé lambda
     tri_kd: float = 1.0  # membrane damping
     edge_ke: float = 1.0e-1  # bending stiffness (small: cloth folds)
     edge_kd: float = 1.0e-2
@@ -50,15 +68,52 @@ class ClothParams:
     # down (1.1-2 % of vertices inside by Eq. 5 on 37 of 55 frames); 8 mm / 1 cm: < 1 % on all.
     particle_radius: float = 8.0e-3
     contact_gap: float = 1.0e-2
-    contact_ke: float = 1.0e5  # 1e4 lets cloth sink into the body (15 % inside in the settle)
-    contact_kd: float = 1.0e-1
-    contact_mu: float = 0.3
-    # Gravity is off by default, a measured compromise: VBD at 5 substeps x 5 iterations (what a
-    # CPU affords) propagates support a few rings per iteration, so the loose 6436-vertex shirt
-    # does not carry its own weight — with -9.81 it slides ~6 cm off the shoulders and stretches
-    # 15-20 % within 10 frames (-3: 6-7 %); Style3D's PCG never resolves the free-fall mode either.
-    gravity: float = 0.0
-    linear_iterations: int = 10  # Style3D: PCG iterations per non-linear iteration
+    # VBD evaluates the friction's normal load on its iterate, so a stiff contact on a light
+    # vertex sticks far beyond Coulomb: at the shirt's 26 mg per vertex, a patch on a 40° slope
+    # with mu 0.5 slid 1.12 m in 1 s at 2e3 N/m (Coulomb: 1.27), 1.00 m at 5e3 and not at all at
+    # 1e5. 2e3 still holds the hanging shirt out of the body (0 % inside by Eq. 5).
+    contact_ke: float = 2.0e3  # N/m
+    contact_kd: float = 1.0e-1  # N s/m, normal only
+    contact_mu: float = 0.3  # cotton on skin
+    # Gravity on: VBD holds the shirt on the shoulders once it converges, which takes substeps
+    # rather than iterations (bench/bench_cloth_physics.py; docs/generator.md has the sweep).
+    gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
+
+    def __post_init__(self):
+        positive = ("density", "tri_ke", "particle_radius", "contact_gap", "contact_ke")
+        for name in positive:
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise SimError(f"cloth parameter {name}={value}: must be a finite number > 0")
+        for name in ("tri_ka", "tri_kd", "edge_ke", "edge_kd", "contact_kd", "contact_mu"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise SimError(f"cloth parameter {name}={value}: must be a finite number >= 0")
+        g = np.asarray(self.gravity, dtype=float)
+        if g.shape != (3,) or not np.isfinite(g).all():
+            raise SimError(f"gravity={self.gravity!r}: expected three finite numbers (m/s²)")
+        object.__setattr__(self, "gravity", tuple(float(x) for x in g))
+
+    def youngs_modulus(self) -> float:
+        """2D Young's modulus (N/m) of the membrane in uniaxial tension, small strain."""
+        mu, lam = self.tri_ke, self.tri_ka
+        return 4.0 * mu * (mu + lam) / (2.0 * mu + lam)
+
+
+def cloth_params(material, contact=None, gravity=(0.0, 0.0, -9.81)) -> ClothParams:
+    """:class:`ClothParams` from a fabric mapping (``conf/garment/material/*.yaml``; its ``name``
+    is ignored), a contact mapping (``sim.contact``) and a gravity vector; one-line
+    :class:`SimError` for a field that is unknown, not a number, or out of range."""
+    fields = {**{k: v for k, v in dict(material).items() if k != "name"}, **dict(contact or {})}
+    unknown = sorted(set(fields) - set(ClothParams.__dataclass_fields__) - {"gravity"})
+    if unknown:
+        raise SimError(f"cloth parameter {unknown[0]}: unknown (see ClothParams)")
+    try:
+        values = {k: float(v) for k, v in fields.items()}
+        g = tuple(float(x) for x in gravity)
+    except (TypeError, ValueError) as err:
+        raise SimError(f"cloth parameters: expected numbers ({err})") from None
+    return ClothParams(**values, gravity=g)
 
 
 @dataclass
@@ -92,24 +147,41 @@ def _check_array(name: str, a: np.ndarray, shape: tuple) -> np.ndarray:
     return a
 
 
+# Newton's Style3D was measured and left out: as configured it applies no gravity (a free-falling
+# shirt reached 0.06 % of g) and its self-collision pushes far harder than the cloth's weight.
+SOLVERS = ("vbd",)
+
+
+def check_solver(solver: str, substeps: int, iterations: int, fps: float = 30.0) -> None:
+    """Raise :class:`SimError` (one line) for an unknown solver or a non-positive step count."""
+    if solver not in SOLVERS:
+        raise SimError(f"sim.solver={solver!r}: expected one of {', '.join(SOLVERS)}")
+    if substeps < 1 or iterations < 1 or fps <= 0:
+        raise SimError(
+            f"substeps/iterations/fps: must be positive, got {substeps}/{iterations}/{fps}"
+        )
+
+
 class ClothSim:
-    """One finalized Newton model: a garment (rest shape ``rest_vertices``) and a body collider.
+    """One finalized Newton model: a garment (rest shape ``rest_vertices``) and a collider mesh.
 
     Args:
         rest_vertices: (n, 3) garment rest shape (defines edge lengths / bending angles).
         faces: (m, 3) garment triangles.
-        body_vertices: (nb, 3) initial body surface (the collider's first pose).
-        body_faces: (mb, 3) body triangles, outward winding.
-        solver: ``"vbd"`` or ``"style3d"``.
+        body_vertices: (nb, 3) initial collider surface (the body's first pose; a plane or a
+            sphere in the physics tests), or ``None`` for cloth with nothing to touch.
+        body_faces: (mb, 3) collider triangles, outward winding (``None`` with no collider).
+        solver: ``"vbd"`` (:data:`SOLVERS`).
         substeps, iterations: per 30-fps frame / per substep.
+        pinned: indices of garment vertices held where they start (zero mass).
     """
 
     def __init__(
         self,
         rest_vertices: np.ndarray,
         faces: np.ndarray,
-        body_vertices: np.ndarray,
-        body_faces: np.ndarray,
+        body_vertices: np.ndarray | None,
+        body_faces: np.ndarray | None,
         *,
         fps: float = 30.0,
         substeps: int = 5,
@@ -117,6 +189,7 @@ class ClothSim:
         solver: str = "vbd",
         device: str | None = None,
         params: ClothParams | None = None,
+        pinned: np.ndarray | None = None,
     ):
         from garmentnet.synth.warp_init import init_warp
 
@@ -125,17 +198,10 @@ class ClothSim:
 
         rest = _check_array("rest_vertices", rest_vertices, (None, 3)).astype(np.float32)
         faces = _check_array("faces", faces, (None, 3)).astype(np.int32)
-        bv = _check_array("body_vertices", body_vertices, (None, 3)).astype(np.float32)
-        bf = _check_array("body_faces", body_faces, (None, 3)).astype(np.int32)
-        if solver not in ("vbd", "style3d"):
-            raise SimError(f"solver: expected 'vbd' or 'style3d', got {solver!r}")
-        if substeps < 1 or iterations < 1 or fps <= 0:
-            raise SimError(
-                f"substeps/iterations/fps: must be positive, got {substeps}/{iterations}/{fps}"
-            )
+        check_solver(solver, substeps, iterations, fps)
         self.p = params or ClothParams()
-        self.n, self.nb = len(rest), len(bv)
-        self.faces, self.body_faces = faces, bf
+        self.n = len(rest)
+        self.faces = faces
         self.fps, self.substeps, self.iterations, self.solver_name = (
             fps,
             substeps,
@@ -145,24 +211,38 @@ class ClothSim:
         self.device = device or default_device()
         t0 = time.perf_counter()
         with wp.ScopedDevice(self.device):
-            b = newton.ModelBuilder(up_axis=newton.Axis.Z, gravity=(0.0, 0.0, self.p.gravity))
+            b = newton.ModelBuilder(up_axis=newton.Axis.Z, gravity=(0.0, 0.0, 0.0))
             self._add_cloth(b, rest, faces, solver)
-            self.body_mesh = newton.Mesh(bv, bf.reshape(-1), compute_inertia=False)
-            cfg = newton.ModelBuilder.ShapeConfig(mu=self.p.contact_mu, density=0.0)
-            self.body_shape = b.add_shape_mesh(body=-1, mesh=self.body_mesh, cfg=cfg)
+            for i in np.asarray([] if pinned is None else pinned, dtype=np.int64).reshape(-1):
+                b.particle_mass[int(i)] = 0.0
+            self.body_mesh = None
+            if body_vertices is not None:
+                bv = _check_array("body_vertices", body_vertices, (None, 3)).astype(np.float32)
+                bf = _check_array("body_faces", body_faces, (None, 3)).astype(np.int32)
+                self.body_mesh = newton.Mesh(bv, bf.reshape(-1), compute_inertia=False)
+                # the body's own material: VBD averages it with soft_contact_* (ke, kd arithmetic, mu
+                # geometric), and ShapeConfig's defaults (ke 2.5e3, kd 100, mu 1) would halve the
+                # contact stiffness and add 50 N·s/m of normal damping that acts as extra friction
+                cfg = newton.ModelBuilder.ShapeConfig(
+                    ke=self.p.contact_ke, kd=self.p.contact_kd, mu=self.p.contact_mu, density=0.0
+                )
+                b.add_shape_mesh(body=-1, mesh=self.body_mesh, cfg=cfg)
+            self.nb = 0 if body_vertices is None else len(body_vertices)
             if solver == "vbd":
                 b.color(include_bending=True)
             self.model = m = b.finalize()
             m.soft_contact_ke, m.soft_contact_kd = self.p.contact_ke, self.p.contact_kd
             m.soft_contact_mu = self.p.contact_mu
-            # The mesh's precomputed local AABB culls contacts; the body moves far from its first
-            # pose (arms raised, walking), so widen it once instead of recomputing per substep.
-            big = wp.array(np.full((m.shape_count, 3), 10.0, np.float32), dtype=wp.vec3)
-            m.shape_collision_aabb_lower.assign(wp.array(-big.numpy(), dtype=wp.vec3))
-            m.shape_collision_aabb_upper.assign(big)
             self.solver = self._make_solver(m, solver)
-            self.pipeline = newton.CollisionPipeline(m, soft_contact_gap=self.p.contact_gap)
-            self.contacts = self.pipeline.contacts()
+            self.pipeline = self.contacts = None
+            if self.body_mesh is not None:
+                # The mesh's precomputed local AABB culls contacts; the body moves far from its
+                # first pose (arms raised, walking), so widen it once instead of per substep.
+                big = wp.array(np.full((m.shape_count, 3), 10.0, np.float32), dtype=wp.vec3)
+                m.shape_collision_aabb_lower.assign(wp.array(-big.numpy(), dtype=wp.vec3))
+                m.shape_collision_aabb_upper.assign(big)
+                self.pipeline = newton.CollisionPipeline(m, soft_contact_gap=self.p.contact_gap)
+                self.contacts = self.pipeline.contacts()
             self.state0, self.state1 = m.state(), m.state()
             self.control = m.control()
         self.build_seconds = time.perf_counter() - t0
@@ -171,7 +251,7 @@ class ClothSim:
         import warp as wp
 
         p = self.p
-        common = dict(
+        b.add_cloth_mesh(
             pos=wp.vec3(0.0, 0.0, 0.0),
             rot=wp.quat_identity(),
             vel=wp.vec3(0.0, 0.0, 0.0),
@@ -180,106 +260,81 @@ class ClothSim:
             density=p.density,
             scale=1.0,
             particle_radius=p.particle_radius,
-        )
-        if solver == "vbd":
-            b.add_cloth_mesh(
-                **common,
-                tri_ke=p.tri_ke,
-                tri_ka=p.tri_ka,
-                tri_kd=p.tri_kd,
-                edge_ke=p.edge_ke,
-                edge_kd=p.edge_kd,
-            )
-            return
-        import newton
-        from newton.solvers import style3d
-
-        newton.solvers.SolverStyle3D.register_custom_attributes(b)
-        # Style3D wants 2D panel coordinates; without sewing patterns, a per-triangle isometric
-        # flattening of the rest shape keeps its rest lengths (the anisotropy axes become arbitrary).
-        panel, panel_idx = _flatten_triangles(rest, faces)
-        style3d.add_cloth_mesh(
-            b,
-            **{k: v for k, v in common.items() if k != "indices"},
-            indices=common["indices"],
-            panel_verts=panel.tolist(),
-            panel_indices=panel_idx.reshape(-1).tolist(),
-            tri_aniso_ke=wp.vec3(p.tri_ke, p.tri_ke, p.tri_ke * 0.1),
-            edge_aniso_ke=wp.vec3(p.edge_ke, p.edge_ke, p.edge_ke) * 1e-3,
+            tri_ke=p.tri_ke,
+            tri_ka=p.tri_ka,
+            tri_kd=p.tri_kd,
+            edge_ke=p.edge_ke,
+            edge_kd=p.edge_kd,
         )
 
     def _make_solver(self, m, solver: str):
         import newton
 
-        if solver == "vbd":
-            return newton.solvers.SolverVBD(m, iterations=self.iterations)
-        cfg = newton.solvers.SolverStyle3D.Config(
-            iterations=self.iterations, linear_iterations=self.p.linear_iterations
-        )
-        return newton.solvers.SolverStyle3D(model=m, config=cfg)
+        return newton.solvers.SolverVBD(m, iterations=self.iterations)
 
     def run(
-        self, start: np.ndarray, body_frames: np.ndarray, *, gravity_scale: np.ndarray | None = None
+        self,
+        start: np.ndarray,
+        body_frames: np.ndarray | None = None,
+        *,
+        gravity_scale: np.ndarray | None = None,
+        frames: int | None = None,
     ) -> tuple[np.ndarray, float]:
         """Simulate from garment positions ``start`` (n, 3) through ``body_frames`` (T, nb, 3).
 
         Frame 0 is the body the cloth starts on; output frame t is the cloth after advancing the
-        body from frame t-1 to t (frame 0 is ``start`` itself). ``gravity_scale`` (T,) optionally
-        scales gravity while advancing into frame t (the template settle grows the body without
-        gravity). Returns ((T, n, 3) float32, s/frame).
+        body from frame t-1 to t (frame 0 is ``start`` itself). With no collider, pass
+        ``frames=T`` instead. ``gravity_scale`` (T,) optionally scales gravity while advancing
+        into frame t (the template settle grows the body without gravity). Returns
+        ((T, n, 3) float32, s/frame).
         """
         import warp as wp
 
         start = _check_array("start", start, (self.n, 3)).astype(np.float32)
-        frames = _check_array("body_frames", body_frames, (None, self.nb, 3)).astype(np.float32)
+        if self.body_mesh is not None:
+            body_frames = _check_array("body_frames", body_frames, (None, self.nb, 3))
+            body_frames = body_frames.astype(np.float32)
+            frames = len(body_frames)
+        if frames is None or frames < 1:
+            raise SimError("run: give body_frames (with a collider) or frames >= 1")
         if gravity_scale is not None:
-            gravity_scale = _check_array("gravity_scale", gravity_scale, (len(frames),)).astype(
-                np.float64
-            )
+            gravity_scale = _check_array("gravity_scale", gravity_scale, (frames,))
+        gravity = np.asarray(self.p.gravity)
         current_g = None
         dt = 1.0 / self.fps / self.substeps
-        out = np.empty((len(frames), self.n, 3), np.float32)
+        out = np.empty((frames, self.n, 3), np.float32)
         out[0] = start
         with wp.ScopedDevice(self.device):
             self.state0.particle_q.assign(start)
             self.state0.particle_qd.zero_()
-            wmesh = self.body_mesh.mesh
-            self._set_body(wmesh, frames[0], np.zeros_like(frames[0]))
+            if self.body_mesh is not None:
+                self._set_body(body_frames[0], np.zeros_like(body_frames[0]))
             t0 = time.perf_counter()
-            for t in range(1, len(frames)):
+            for t in range(1, frames):
                 g = 1.0 if gravity_scale is None else float(gravity_scale[t])
                 if g != current_g:
-                    self.model.set_gravity((0.0, 0.0, self.p.gravity * g))
+                    self.model.set_gravity(tuple(float(x) for x in gravity * g))
                     current_g = g
-                vel = (frames[t] - frames[t - 1]) * self.fps
+                if self.body_mesh is not None:
+                    prev, cur = body_frames[t - 1], body_frames[t]
+                    vel = (cur - prev) * self.fps
                 for k in range(1, self.substeps + 1):
-                    a = k / self.substeps
-                    self._set_body(wmesh, (1 - a) * frames[t - 1] + a * frames[t], vel)
-                    self.pipeline.collide(self.state0, self.contacts)
+                    if self.body_mesh is not None:
+                        a = k / self.substeps
+                        self._set_body((1 - a) * prev + a * cur, vel)
+                        self.pipeline.collide(self.state0, self.contacts)
                     self.state0.clear_forces()
                     self.solver.step(self.state0, self.state1, self.control, self.contacts, dt)
                     self.state0, self.state1 = self.state1, self.state0
                 out[t] = self.state0.particle_q.numpy()
-            per_frame = (time.perf_counter() - t0) / max(len(frames) - 1, 1)
+            per_frame = (time.perf_counter() - t0) / max(frames - 1, 1)
         return out, per_frame
 
-    @staticmethod
-    def _set_body(wmesh, points: np.ndarray, velocities: np.ndarray) -> None:
+    def _set_body(self, points: np.ndarray, velocities: np.ndarray) -> None:
+        wmesh = self.body_mesh.mesh
         wmesh.points.assign(points)
         wmesh.velocities.assign(velocities)
         wmesh.refit()
-
-
-def _flatten_triangles(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unfold each triangle isometrically into 2D: (3m, 2) panel points, (m, 3) panel indices."""
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    e1, e2 = b - a, c - a
-    l1 = np.linalg.norm(e1, axis=1)
-    x2 = np.einsum("ij,ij->i", e1, e2) / l1
-    y2 = np.sqrt(np.maximum(np.einsum("ij,ij->i", e2, e2) - x2**2, 0.0))
-    pts = np.zeros((len(f), 3, 2))
-    pts[:, 1, 0], pts[:, 2, 0], pts[:, 2, 1] = l1, x2, y2
-    return pts.reshape(-1, 2), np.arange(3 * len(f)).reshape(-1, 3)
 
 
 _SIM_CACHE: dict[tuple, ClothSim] = {}
@@ -298,20 +353,24 @@ def simulate(
     max_inside_fraction: float = 0.01,
     max_stretch: tuple[float, float] = (1.1, 2.0),
     params: ClothParams | None = None,
-    follow_body: bool = True,
+    start: np.ndarray | None = None,
 ) -> SimResult:
     """Simulate ``template`` (a GarmentTemplate, settled on the rest body) through ``body_frames``.
 
     Args:
-        template: has ``vertices`` (n, 3) — start and rest shape — and ``faces`` (m, 3).
+        template: has ``vertices`` (n, 3) — the rest shape — and ``faces`` (m, 3).
+        start: (n, 3) where the cloth starts, a rigid motion of the rest shape placed on
+            ``body_frames[0]`` (default: the rest shape itself). The Newton model depends on the
+            rest shape only, so sequences that place the same template differently share one.
         body_faces: (mb, 3) body triangles.
         body_frames: (T, nb, 3) skinned body per 30-fps frame; frame 0 must be the body the
             template was settled on (the caller's lead-in starts at rest).
         max_stretch: (mean, max) edge-length ratio to the template beyond which a frame is bad.
-        follow_body: simulate in a frame translating with the body's centroid (Galilean: exact
-            for steady walking; only the centroid's acceleration is dropped). Contact alone cannot
-            drag a VBD shirt along a 1.3 m/s walk: in world coordinates it lags, stretches 11 %
-            and 1.5 % of it ends inside the body.
+        params: material, contact and gravity (:class:`ClothParams`; defaults: woven cotton).
+
+    The cloth is simulated in world coordinates with gravity: the body carries it by contact
+    and friction alone, so a jump lifts it and lets it fall back (no body-following frame and
+    no fictitious forces to add).
 
     Returns:
         :class:`SimResult`; bad frames are flagged in ``valid``/``reasons``, never raised.
@@ -319,6 +378,8 @@ def simulate(
     tv = _check_array("template.vertices", template.vertices, (None, 3))
     tf = _check_array("template.faces", template.faces, (None, 3))
     frames = _check_array("body_frames", body_frames, (None, None, 3))
+    if start is not None:
+        start = _check_array("start", start, tv.shape)
     if len(frames) < 2:
         raise SimError(f"body_frames: need at least 2 frames, got {len(frames)}")
     t0 = time.perf_counter()
@@ -351,13 +412,7 @@ def simulate(
         _SIM_CACHE.clear()  # one model at a time: they hold device memory
         _SIM_CACHE[key] = sim
     t1 = time.perf_counter()
-    if follow_body:
-        shift = frames.astype(np.float64).mean(axis=1)
-        shift -= shift[0]
-        verts, per_frame = sim.run(tv, (frames - shift[:, None]).astype(np.float32))
-        verts += shift[:, None].astype(np.float32)
-    else:
-        verts, per_frame = sim.run(tv, frames)
+    verts, per_frame = sim.run(start if start is not None else tv, frames)
     t2 = time.perf_counter()
     edges = unique_edges(tf)
     rest = np.linalg.norm(tv[edges[:, 0]] - tv[edges[:, 1]], axis=1)
