@@ -14,7 +14,10 @@ body (male for the T-shirt, female for the dress), with the generator's fabric
   1 s standing still. ``rel_top`` is the shirt's top height minus the height of the skin below
   it (the body vertices closest to the shirt's top at the start), relative to its value when the
   jump starts: it lifts off the shoulders in flight and must return within 1 cm.
-- ``sweep``: the T-shirt hang for 1.5 s at substeps x iterations, the measured choice.
+- ``sweep`` / ``dress_sweep``: the hangs for 1.5 s at substeps x iterations, the measured choice.
+- ``scenes``: the physical tests' scenes (:mod:`garmentnet.synth.physics_scenes`) at the
+  generator's 40 x 1 next to a converged solve, and the slope against the contact stiffness
+  (VBD's friction sticks beyond Coulomb when the contact is stiff for the vertex mass).
 
 Writes bench/results/cloth_physics.json and figures in docs/figures/. Usage:
 ``python bench/bench_cloth_physics.py [--quick]`` (``--quick``: 1 s hangs, a shorter sweep).
@@ -30,19 +33,44 @@ from pathlib import Path
 
 import numpy as np
 from benchlib import machine_info
-from omegaconf import OmegaConf
 
 REPO = Path(__file__).resolve().parents[1]
 FIGURES = REPO / "docs" / "figures"
 SWEEP = [(5, 5), (10, 2), (20, 1), (20, 2), (30, 1), (40, 1), (40, 2)]
+DRESS_SWEEP = [(40, 1), (40, 2), (80, 1)]
 
 
-def generator_settings(material: str):
+def physics_scenes() -> dict:
+    from garmentnet.synth import physics_scenes as scenes
+
+    def strip(substeps, iterations):
+        r = scenes.hanging_strip(substeps, iterations)
+        return {k: v for k, v in r.items() if not isinstance(v, np.ndarray)}
+
+    return {
+        "free_fall_40x1": scenes.free_fall(),
+        "hanging_strip_40x1": strip(40, 1),
+        "hanging_strip_20x10": strip(20, 10),
+        "slope_mu0.5_by_contact_ke": {
+            f"{angle:.0f}deg_ke{ke:g}": scenes.slope(angle, 0.5, contact_ke=ke)
+            for angle in (15.0, 40.0)
+            for ke in (2e3, 5e3, 5.125e4)
+        },
+        "drape_40x1": scenes.drape(),
+    }
+
+
+def generator_settings(garment: str):
+    """The generator's cloth for ``garment``: (ClothParams, substeps, iterations, lead-in)."""
+    from hydra import compose, initialize_config_dir
+
+    from garmentnet.synth.pipeline import garment_sim
     from garmentnet.synth.simulate import cloth_params
 
-    sim = OmegaConf.load(REPO / "conf" / "sim" / "vbd.yaml")
-    fabric = OmegaConf.load(REPO / "conf" / "garment" / "material" / f"{material}.yaml")
-    params = cloth_params(fabric, sim.contact, sim.gravity)
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        cfg = compose("generate", overrides=[f"garment={garment}"])
+    sim = garment_sim(cfg)
+    params = cloth_params(cfg.garment.material, sim.contact, sim.gravity)
     return params, int(sim.substeps), int(sim.iterations), int(sim.lead_in_frames)
 
 
@@ -194,12 +222,13 @@ def main() -> None:
     load_before, t0 = os.getloadavg(), time.perf_counter()
     male, female = make_body(reference_phenotype("male")), make_body(reference_phenotype("female"))
     shirt, dress = load_template("tshirt", male), load_template("dress", female)
-    knit, ss, it, lead_in = generator_settings("cotton_jersey")
-    woven = generator_settings("cotton_poplin")[0]
+    knit, ss, it, lead_in = generator_settings("tshirt")
+    woven, dress_ss, dress_it, _ = generator_settings("dress")
     results = {"frame": "world, metres, z up, gravity -9.81 m/s² along z, reference bodies"}
     results["tshirt_hang"] = hang(shirt, male, knit, ss, it, seconds)
-    results["dress_hang"] = hang(dress, female, woven, ss, it, seconds)
-    off = hang(dress, female, replace(woven, gravity=(0.0, 0.0, 0.0)), ss, it, 1.0)
+    results["dress_hang"] = hang(dress, female, woven, dress_ss, dress_it, seconds)
+    weightless = replace(woven, gravity=(0.0, 0.0, 0.0))
+    off = hang(dress, female, weightless, dress_ss, dress_it, 1.0)
     results["dress_hem_lower_with_gravity_m"] = float(
         np.quantile(off["_final"][:, 2], 0.1)
         - np.quantile(results["dress_hang"]["_final"][:, 2], 0.1)
@@ -207,6 +236,10 @@ def main() -> None:
     results["jump"] = jump(shirt, male, knit, ss, it, lead_in)
     sweep_seconds = 1.0 if args.quick else 1.5
     results["sweep"] = [hang(shirt, male, knit, s, i, sweep_seconds) for s, i in SWEEP]
+    results["dress_sweep"] = [
+        hang(dress, female, woven, s, i, sweep_seconds) for s, i in DRESS_SWEEP
+    ]
+    results["scenes"] = physics_scenes()
     figures(results, off["_final"], results["dress_hang"]["_final"])
     results["wall_s"] = time.perf_counter() - t0
 

@@ -3,8 +3,8 @@
 The reference male body plays the built-in jump after the generator's lead-in; the T-shirt is
 simulated twice in world coordinates: as the generator did before cloth had weight (gravity off,
 VBD 5 x 5, Newton's averaged default contact) and as it does now (``conf/sim/vbd.yaml``, the
-jersey fabric). Front and side views of two frames: just before take-off and at the top of the
-flight. Usage: ``python scripts/gravity_figure.py [OUT.png]``.
+jersey fabric). Front and side views of two frames: standing, as the jump starts, and at the top
+of the flight (the built-in jump decelerates faster than g there, so cloth with weight rides up). Usage: ``python scripts/gravity_figure.py [OUT.png]``.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def main(out: Path) -> None:
     }
     feet = frames[:, :, 2].min(axis=1)
     top = int(np.argmax(feet))
-    picks = {"before take-off": lead_in + int(0.4 * 30), "top of the flight": top}
+    picks = {"standing": lead_in, "top of the flight": top}
     fig, axes = plt.subplots(2, 4, figsize=(12, 6.5))
     for r, (label, cloth) in enumerate(runs.items()):
         for c, (moment, t) in enumerate(picks.items()):
@@ -71,8 +71,10 @@ def main(out: Path) -> None:
                 )
                 draw_mesh(ax, (frames[t] - centre) @ turn.T, body.faces, shade=False)
                 draw_mesh(ax, (cloth[t] - centre) @ turn.T, shirt.faces, values=cloth[t][:, 2])
+                ax.set(xlim=(-0.45, 0.45), ylim=(-0.35, 0.75))  # the same window everywhere
                 ax.set_title(f"{label}\n{moment}, {view}", fontsize=8)
-    fig.suptitle("Same body, jump, same frames: weightless cloth rides up, cloth with weight hangs")
+    fig.suptitle("Same body, motion and frames: weightless cloth keeps its fitted shape; "
+                 "cloth with weight hangs from the shoulders and lifts in flight")
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=90)

@@ -1,5 +1,6 @@
 # Newton cloth, VBD solver, world coordinates, gravity on; the body is a kinematic collider
-# following the skinned anny mesh. The fabric is the garment's `material` group.
+# following the skinned anny mesh. The fabric (and its friction on skin) is the garment's
+# `material` group; a garment's own `sim:` block overrides these settings (the dress).
 # 40 substeps x 1 iteration: VBD converges through substeps far more than through iterations
 # (bench/bench_cloth_physics.py; the sweep figure is in docs/generator.md).
 solver: vbd
@@ -12,7 +13,6 @@ contact:              # cloth-body contact (ClothParams fields; see synth/simula
   contact_gap: 1.0e-2        # m, detection distance beyond it
   contact_ke: 2.0e3          # N/m: stiffer makes VBD's friction stick (tests/synth/test_physics.py)
   contact_kd: 0.1            # N s/m, normal only
-  contact_mu: 0.3            # cotton on skin
 morph_frames: 8       # reference body -> this sequence's body, at rest
 lead_in_frames: 12    # rest pose -> the motion's first frame
 settle_frames: 4      # hold the first frame before recording

@@ -9,6 +9,9 @@
 #    stiff end (E = 490 N/m / 6 %), chosen so VBD at the generator's budget holds the shirt
 #    (a softer membrane did not converge: bench/bench_cloth_physics.py).
 #  - edge_ke: Newton's dihedral bending stiffness, set for visible folds (not measured).
+#  - contact_mu: cotton fabrics on skin measure 0.3-0.6, rising with skin hydration
+#    (Gerhardt et al. 2008, friction of human skin against textiles); 0.5 holds the
+#    dress by its straps, 0.3 let them slide 5 cm further.
 name: cotton_jersey
 density: 0.16
 tri_ke: 3.0e3
@@ -16,3 +19,4 @@ tri_ka: 3.0e3
 tri_kd: 1.0
 edge_ke: 0.1
 edge_kd: 0.01
+contact_mu: 0.5

@@ -162,7 +162,10 @@ def builtin_motion(name: str, *, fps: float = 30, seconds: float | None = None) 
         p.trunk(flex=30 * crouch)
         frac = (t / 1.3) % 1.0
         air = np.clip((frac - 0.45) / 0.3, 0.0, 1.0)
-        lift = 0.3 * 4 * air * (1 - air)  # a parabola from take-off to landing
+        # ballistic from take-off to landing (0.39 s): the body falls at g, as cloth with weight
+        # does (a 0.3 m apex in that time would decelerate at 1.6 g and throw the shirt up)
+        flight = 0.3 * 1.3
+        lift = 9.81 * flight**2 / 8 * 4 * air * (1 - air)  # apex 0.19 m
     elif name == "dance":
         ph = 2 * np.pi * t / 1.0
         for side, s in (("Left", 1.0), ("Right", -1.0)):

@@ -111,14 +111,22 @@ def load_motions(cfg) -> list[motion_lib.Motion]:
     return motions
 
 
+def garment_sim(cfg):
+    """``cfg.sim`` with the garment's own ``sim:`` settings over it (the dress's iterations)."""
+    from omegaconf import OmegaConf
+
+    return OmegaConf.merge(cfg.sim, cfg.garment.get("sim") or {})
+
+
 class Generator:
     """Holds what every sequence of one dataset shares: bodies, motions, the settled template."""
 
     def __init__(self, cfg):
         self.cfg = cfg
+        self.sim = garment_sim(cfg)
         # bad cloth settings fail here, before a body is built or a shard is written
-        check_solver(cfg.sim.solver, cfg.sim.substeps, cfg.sim.iterations, cfg.motion.fps)
-        self.cloth = cloth_params(cfg.garment.material, cfg.sim.contact, cfg.sim.gravity)
+        check_solver(self.sim.solver, self.sim.substeps, self.sim.iterations, cfg.motion.fps)
+        self.cloth = cloth_params(cfg.garment.material, self.sim.contact, self.sim.gravity)
         gender = cfg.body.gender
         self.reference_body = body_lib.make_body(body_lib.reference_phenotype(gender))
         self.template: GarmentTemplate = load_template(cfg.garment.template, self.reference_body)
@@ -166,17 +174,17 @@ class Generator:
         )
 
     def _simulate(self, body_id: int, frames: np.ndarray, start: np.ndarray):
-        cfg = self.cfg
+        sim = self.sim
         return simulate(
             self.template,
             self.bodies[body_id].faces,
             frames,
-            fps=cfg.motion.fps,
-            substeps=cfg.sim.substeps,
-            iterations=cfg.sim.iterations,
-            solver=cfg.sim.solver,
-            device=cfg.sim.device,
-            max_inside_fraction=cfg.sim.max_inside_fraction,
+            fps=self.cfg.motion.fps,
+            substeps=sim.substeps,
+            iterations=sim.iterations,
+            solver=sim.solver,
+            device=sim.device,
+            max_inside_fraction=sim.max_inside_fraction,
             params=self.cloth,
             start=start,
         )
@@ -191,7 +199,7 @@ class Generator:
         morph is simulated once per body, not once per sequence.
         """
         if body_id not in self._rest_starts:
-            sim = self.cfg.sim
+            sim = self.sim
             ref = self.reference_body.rest_vertices.astype(np.float64)
             rest = self.bodies[body_id].rest_vertices.astype(np.float64)
             w = np.linspace(0.0, 1.0, sim.morph_frames + 1)[:, None, None]
@@ -205,7 +213,7 @@ class Generator:
         """World body vertices for the sequence's simulation (lead-in + settle + motion), the
         garment's start positions, the index of the first recorded frame, and the world-from-root
         transforms ``(T, 4, 4)`` of the recorded frames."""
-        sim = self.cfg.sim
+        sim = self.sim
         body = self.bodies[plan.body_id]
         motion = _slice(self.motions[plan.motion_id], plan.start, plan.stop)
         seq = body.animate(motion, lead_in=sim.lead_in_frames)

@@ -74,7 +74,7 @@ class ClothParams:
     # 1e5. 2e3 still holds the hanging shirt out of the body (0 % inside by Eq. 5).
     contact_ke: float = 2.0e3  # N/m
     contact_kd: float = 1.0e-1  # N s/m, normal only
-    contact_mu: float = 0.3  # cotton on skin
+    contact_mu: float = 0.5  # cotton on skin (conf/garment/material/)
     # Gravity on: VBD holds the shirt on the shoulders once it converges, which takes substeps
     # rather than iterations (bench/bench_cloth_physics.py; docs/generator.md has the sweep).
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
