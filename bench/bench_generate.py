@@ -4,7 +4,8 @@ Measures, in one run: seconds per sample end to end for one process, split into 
 rendering and writing (from the job's own stage timers), and samples/s with two processes
 (joblib, one body each) against one process on the same work; and the same one-process job with
 the previous generator's weightless cloth (gravity off, VBD 5 x 5, its contact) as the baseline
-the gravity-on cost is compared against. Writes bench/results/generate.json.
+the gravity-on cost is compared against; and samples per CPU hour with each simulated frame
+rendered three times (``render.draws=3``). Writes bench/results/generate.json.
 
     python bench/bench_generate.py [--frames 40] [--variant auto]   (the demo preset's sequences)
 """
@@ -52,6 +53,9 @@ def main() -> None:
         manifest = json.loads((one / "manifest.json").read_text())
         samples = manifest["num_samples"]
         stages = manifest["last_job"]["stage_seconds"]
+        draws = Path(tmp) / "draws"
+        wall_draws = run([*common, "body.num_bodies=2", f"out_dir={draws}", "render.draws=3"])
+        samples_draws = json.loads((draws / "manifest.json").read_text())["num_samples"]
         off = Path(tmp) / "off"
         wall_off = run([*common, "body.num_bodies=2", f"out_dir={off}", *GRAVITY_OFF])
         off_manifest = json.loads((off / "manifest.json").read_text())
@@ -71,6 +75,12 @@ def main() -> None:
         "two_processes": {"wall_s": wall_two, "samples_per_s": samples_two / wall_two},
         "speedup_two_vs_one": (samples_two / wall_two) / (samples / wall_one),
         "rejected_frames": manifest["rejected_frames"],
+        "samples_per_cpu_hour": {
+            "one_render_per_frame": 3600 * samples / wall_one,
+            "three_renders_per_frame": 3600 * samples_draws / wall_draws,
+            "ratio": (samples_draws / wall_draws) / (samples / wall_one),
+            "note": "one process on one core; render.draws=3 draws camera, sun and colour anew",
+        },
         "gravity_off_baseline": {
             "overrides": GRAVITY_OFF,
             "samples": off_manifest["num_samples"],

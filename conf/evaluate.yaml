@@ -13,6 +13,8 @@ split: test           # which split of the checkpoint's own split definition to 
 batch_size: 32
 device: cpu           # or cuda
 timing_runs: 20       # batch-1 forward passes timed for ms_per_image (after 3 warm-up passes)
+timing_threads: 1     # intra-op threads while timing (fixed: a shared CPU stays comparable)
+runtime: auto         # the runtime timed: auto (as predict.py) | torch | onnxruntime
 figures: true         # per-vertex error heat map per checkpoint
 limit: null           # evaluate at most this many samples (null: all)
 samples: 0            # keep this many test samples (views, GT, prediction) in details_<NN>_<exp>.npz

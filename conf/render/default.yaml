@@ -2,6 +2,8 @@
 variant: null
 resolution: 128       # rendered square, then cropped around the garment (5 px) and resized to 64
 spp: 16
+draws: 1              # renders per simulated frame (camera, sun, colour drawn anew); a random
+                      # split keeps a frame's renders on one side
 yaw_deg: 30           # front/back cameras on the pelvis normal, +-yaw and +-pitch
 pitch_deg: 10
 image_size: 64

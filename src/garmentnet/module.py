@@ -70,7 +70,7 @@ class GarmentModule(L.LightningModule):
         optimizer: optimizer config (``_target_`` + kwargs, without ``params``).
         scheduler: optional LR scheduler config (without ``optimizer``).
         num_vertices, num_faces, faces_hash, garment: the template the module is tied to.
-        representation: ``gfg`` | ``gfb``; space: ``full`` | ``pca``; n_components: l (pca).
+        representation: ``gfg`` | ``gfb`` | ``gfb_fixed``; space: ``full`` | ``pca``; n_components: l (pca).
         std_mode: the normalizer's std mode; input, views, num_views: what is fed.
         media_every_n_epochs: TensorBoard images / mesh renders every n validation epochs (0: off).
         config: the resolved run config, kept for provenance (plain containers).
@@ -197,7 +197,7 @@ class GarmentModule(L.LightningModule):
         """Garment vertices ``(B, n, 3)``; ``anchor`` defaults to the template (right for gfg;
         gfb needs the frame's closest body vertices)."""
         if anchor is None:
-            if self.hparams.representation == "gfb":
+            if self.hparams.representation != "gfg":
                 raise ValueError("gfb: predict_vertices needs the anchor (closest body vertices)")
             anchor = self.template_vertices
         return self.predict_offsets(images) + anchor

@@ -25,6 +25,18 @@ def test_random_split_is_seeded_and_90_10():
     assert not np.array_equal(make_split(seq, "random", test_fraction=0.1, seed=2)[1], test)
 
 
+def test_random_split_keeps_a_frames_renders_together():
+    seq = np.repeat(np.arange(10), 30)
+    group = np.repeat(np.arange(100), 3)  # 100 simulated frames rendered three times each
+    train, test = make_split(seq, "random", seed=3, group=group)
+    assert not set(group[train]) & set(group[test])
+    assert len(test) == pytest.approx(30, abs=3) and len(train) + len(test) == 300
+    # one render per frame: exactly the per-sample split
+    flat = make_split(seq, "random", seed=3, group=np.arange(300))
+    plain = make_split(seq, "random", seed=3)
+    assert all(np.array_equal(a, b) for a, b in zip(flat, plain, strict=True))
+
+
 def test_sequence_split_keeps_sequences_whole():
     seq = np.repeat(np.arange(7), [5, 9, 3, 8, 8, 4, 6])
     train, test = make_split(seq, "sequence", test_fraction=0.2, seed=0)
@@ -44,7 +56,12 @@ def test_sequence_split_on_tiny(ds):
 
 @pytest.mark.parametrize(
     ("views", "inp", "rep"),
-    [("front", "rgb", "gfg"), ("front+back", "silhouette", "gfb"), ("front+back", "rgb", "gfg")],
+    [
+        ("front", "rgb", "gfg"),
+        ("front+back", "silhouette", "gfb"),
+        ("front+back", "rgb", "gfg"),
+        ("front", "rgb", "gfb_fixed"),
+    ],
 )
 def test_samples(ds, views, inp, rep):
     idx = np.arange(3)
@@ -68,6 +85,10 @@ def test_samples(ds, views, inp, rep):
         assert not torch.equal(s["images"][0], s["images"][1])
     if rep == "gfg":
         np.testing.assert_array_equal(s["anchor"].numpy(), ds.template["vertices"])
+    elif rep == "gfb_fixed":  # this frame's body at the template's closest reference-body vertex
+        np.testing.assert_array_equal(
+            s["anchor"].numpy(), ds.arrays["body_vertices"][1][d.fixed_closest]
+        )
     else:
         body, closest = ds.arrays["body_vertices"][1], ds.arrays["body_closest"][1]
         np.testing.assert_array_equal(s["anchor"].numpy(), body[closest])

@@ -7,7 +7,13 @@ import pytest
 import torch
 
 from garmentnet.data.format import open_dataset
-from garmentnet.data.representation import Normalizer, anchors, from_offsets, to_offsets
+from garmentnet.data.representation import (
+    Normalizer,
+    anchors,
+    fixed_closest,
+    from_offsets,
+    to_offsets,
+)
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +56,33 @@ def test_gfb_anchor_is_the_closest_body_vertex(sample):
     )
     # gfb offsets are short: the garment sits on the body
     assert np.linalg.norm(off, axis=-1).mean() < 0.3
+
+
+def test_gfb_fixed_anchor_is_one_body_vertex_per_garment_vertex_in_every_frame(
+    sample, tiny_dataset
+):
+    template = open_dataset(tiny_dataset).template
+    closest = fixed_closest(template)
+    n = len(template["vertices"])
+    assert closest.shape == (n,)
+    # on the reference body at rest it is the closest vertex of each template vertex
+    v, body = template["vertices"][:50], template["body_vertices"]
+    nearest = np.linalg.norm(v[:, None] - body[None], axis=-1).min(axis=1)
+    np.testing.assert_allclose(np.linalg.norm(v - body[closest[:50]], axis=-1), nearest, rtol=1e-5)
+    a = anchors("gfb_fixed", body_vertices=sample["body"], body_closest=closest)
+    assert a.shape == (len(sample["body"]), n, 3)
+    np.testing.assert_array_equal(a[1], sample["body"][1][closest])
+    at = anchors("gfb_fixed", body_vertices=torch.from_numpy(sample["body"]), body_closest=closest)
+    np.testing.assert_array_equal(at.numpy(), a)
+    # the paper's per-frame anchor switches vertex between frames; the fixed one never does, so
+    # the offsets of two template neighbours differ by no more than the garment's own edge
+    off = to_offsets(sample["garment"], a)
+    e = template["faces"][:, :2]
+    jump_fixed = np.linalg.norm(off[:, e[:, 0]] - off[:, e[:, 1]], axis=-1).max()
+    paper = anchors("gfb", body_vertices=sample["body"], body_closest=sample["closest"])
+    off_paper = to_offsets(sample["garment"], paper)
+    jump_paper = np.linalg.norm(off_paper[:, e[:, 0]] - off_paper[:, e[:, 1]], axis=-1).max()
+    assert jump_fixed < jump_paper
 
 
 def test_unknown_representation():

@@ -67,7 +67,8 @@ def test_table1_sweep_then_evaluate(tiny_dataset, tmp_path):
                             *FAST], tmp_path)  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-3000:]
     best = sorted(sweep.glob("*/checkpoints/best.ckpt"))
-    assert len(best) == 10  # the eight Table 1 rows + the channel-concat and compact-head rows
+    # the eight Table 1 rows + the channel-concat, compact-head and paper-anchor GfB rows
+    assert len(best) == 11
     out = tmp_path / "eval" / "random"
     proc = run(
         "evaluate.py",
@@ -89,8 +90,16 @@ def test_table1_sweep_then_evaluate(tiny_dataset, tmp_path):
         reader = csv.DictReader(f)
         assert tuple(reader.fieldnames) == COLUMNS
         rows = list(reader)
-    assert len(rows) == 10 and all(np.isfinite(float(r["mse_mean"])) for r in rows)
-    assert len(list(out.glob("per_vertex_error_*.png"))) == 10
+    assert len(rows) == 11 and all(np.isfinite(float(r["mse_mean"])) for r in rows)
+    from garmentnet.eval.baselines import KS
+
+    for r in rows:  # both baselines on both metrics, and the learned fraction of the blind MSE
+        assert int(r["knn_k"]) in KS and 0 < float(r["baseline_ncs"]) <= 1
+        assert np.isfinite(float(r["knn_mse"])) and 0 < float(r["knn_ncs"]) <= 1
+        learned = 1 - float(r["mse_mean"]) / float(r["baseline_mse"])
+        assert float(r["learned"]) == pytest.approx(learned, abs=1e-3)
+        assert r["timing_threads"] == "1" and r["timing_runtime"] in ("torch", "onnxruntime")
+    assert len(list(out.glob("per_vertex_error_*.png"))) == 11
     assert {r["experiment"] for r in json.loads((out / "results.json").read_text())} >= {
         "t1_gfg_pca",
         "t1_gfb_full_normals",
@@ -111,7 +120,7 @@ def check_report(eval_dir: Path, docs: Path, rows: list[dict]) -> None:
     md = (docs / "results.md").read_text()
     by_exp = {r["experiment"]: r for r in rows}
     table_rows = re.findall(r"^\| [^|]+ \| `(t1_\w+)` \| (\d+) ± (\d+) \| ([\d.]+) ± ", md, re.M)
-    assert len(table_rows) == 10, md
+    assert len(table_rows) == 11, md
     for exp, mse, std, ncs in table_rows:
         r = by_exp[exp]
         assert int(mse) == round(float(r["mse_mean"])) and int(std) == round(float(r["mse_std"]))

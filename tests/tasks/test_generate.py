@@ -171,3 +171,19 @@ def test_bad_cloth_setting_is_one_line_and_writes_nothing(override, needle, tmp_
     done = run_generate("size=tiny", override, f"out_dir={out}")
     _one_line_error(done, needle)
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_each_frame_rendered_several_times(tmp_path):
+    out = tmp_path / "draws"
+    done = run_generate("size=tiny", "body.num_bodies=1", "motion.max_frames=3", "render.draws=2",
+                        f"out_dir={out}", "contact_sheet=false")  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    ds = validate(out)
+    frame = np.asarray(ds.arrays["frame"])
+    garment = np.asarray(ds.arrays["garment"])
+    images = np.asarray(ds.arrays["images"])
+    assert len(ds) == 6 and (np.bincount(frame) == 2).all()  # 3 frames x 2 renders
+    a, b = np.flatnonzero(frame == frame[0])
+    np.testing.assert_array_equal(garment[a], garment[b])  # one simulated frame ...
+    assert not np.array_equal(images[a], images[b])  # ... seen under two draws

@@ -52,7 +52,9 @@ def split_indices(
     if val not in VALS:
         raise ValueError(f"val must be one of {VALS}, got {val!r}")
     sequence = np.asarray(ds.arrays["sequence"])
-    train, test = make_split(sequence, split, test_fraction=test_fraction, seed=seed)
+    frame = np.asarray(ds.arrays["frame"]).astype(np.int64)
+    group = sequence.astype(np.int64) * 1_000_000 + frame  # one simulated frame's renders
+    train, test = make_split(sequence, split, test_fraction=test_fraction, seed=seed, group=group)
     if val == "test" or len(train) < 2:
         return {"train": train, "val": test, "test": test}
     rng = np.random.default_rng([seed, 1])

@@ -6,7 +6,8 @@ A sample is a dict::
                                                  ``silhouette`` input is the mask repeated ×3
     vertices  (n, 3) float32 metres              the ground-truth garment
     anchor    (n, 3) float32 metres              what offsets are measured from (gfg: the
-                                                 template; gfb: body_vertices[body_closest])
+                                                 template; gfb: body_vertices[body_closest];
+                                                 gfb_fixed: body_vertices[closest₀])
     index     int                                 the sample's index in the dataset
 
 Splits (:func:`make_split`): ``random`` draws a seeded ``test_fraction`` of the samples (the
@@ -26,7 +27,7 @@ import torch
 from torch.utils.data import Dataset as TorchDataset
 
 from .format import Dataset, DatasetError
-from .representation import REPRESENTATIONS, anchors
+from .representation import BODY_REPRESENTATIONS, REPRESENTATIONS, anchors, fixed_closest
 
 __all__ = [
     "INPUTS",
@@ -45,9 +46,19 @@ VIEW_SETS = {"front": ("front",), "front+back": ("front", "back"), "back": ("bac
 
 
 def make_split(
-    sequence: np.ndarray, kind: str = "random", *, test_fraction: float = 0.1, seed: int = 0
+    sequence: np.ndarray,
+    kind: str = "random",
+    *,
+    test_fraction: float = 0.1,
+    seed: int = 0,
+    group: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Sorted ``(train, test)`` sample indices. At least one sample (sequence) on each side."""
+    """Sorted ``(train, test)`` sample indices. At least one sample (sequence) on each side.
+
+    ``group`` (N,) keeps samples together in a random split: the renders of one simulated frame
+    (``render.draws`` > 1) share a group, so no frame is seen in training and tested on. With one
+    sample per group the split is the plain per-sample one.
+    """
     sequence = np.asarray(sequence)
     n = len(sequence)
     if kind not in SPLITS:
@@ -59,8 +70,18 @@ def make_split(
     rng = np.random.default_rng(seed)
     if kind == "random":
         n_test = min(max(1, int(round(n * test_fraction))), n - 1)
-        perm = rng.permutation(n)
-        return np.sort(perm[n_test:]), np.sort(perm[:n_test])
+        if group is None or len(np.unique(group)) == n:
+            perm = rng.permutation(n)
+            return np.sort(perm[n_test:]), np.sort(perm[:n_test])
+        _, first, inverse = np.unique(group, return_index=True, return_inverse=True)
+        order = np.argsort(first)  # groups in order of first appearance
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        picked = rng.permutation(len(order))
+        sizes = np.bincount(rank[inverse], minlength=len(order))[picked]
+        take = max(1, min(int(np.searchsorted(np.cumsum(sizes), n_test) + 1), len(order) - 1))
+        mask = np.isin(rank[inverse], picked[:take])
+        return np.nonzero(~mask)[0], np.nonzero(mask)[0]
     seqs = np.unique(sequence)
     if len(seqs) < 2:
         raise DatasetError(
@@ -94,7 +115,7 @@ def view_indices(manifest_views: Sequence[str], views: str) -> list[int]:
 def sample_nbytes(ds: Dataset, num_views: int, representation: str) -> int:
     """Bytes one sample takes in memory (images or masks + vertices + gfb anchors)."""
     n = len(ds.template["vertices"])
-    return num_views * 64 * 64 * 3 + n * 12 * (2 if representation == "gfb" else 1)
+    return num_views * 64 * 64 * 3 + n * 12 * (2 if representation in BODY_REPRESENTATIONS else 1)
 
 
 def iter_blocks(indices: np.ndarray, size: int = 256) -> Iterator[np.ndarray]:
@@ -129,6 +150,7 @@ class GarmentDataset(TorchDataset):
         self.views = views
         self.view_idx = view_indices(ds.manifest["views"], views)
         self.template_vertices = np.asarray(ds.template["vertices"], dtype=np.float32)
+        self.fixed_closest = fixed_closest(ds.template) if representation == "gfb_fixed" else None
         self.in_memory = bool(in_memory)
         self._images = self._vertices = self._anchors = None
         if self.in_memory:
@@ -147,21 +169,33 @@ class GarmentDataset(TorchDataset):
     def num_views(self) -> int:
         return len(self.view_idx)
 
+    def fed_images(self, block: np.ndarray) -> np.ndarray:
+        """The fed views of samples ``block`` (dataset indices) as stored, uint8:
+        ``(b, S, 64, 64, 3)`` RGB or ``(b, S, 64, 64)`` masks (the k-NN baseline's input)."""
+        if self._images is not None and np.array_equal(block, self.indices):
+            return self._images
+        arrays = self.ds.arrays
+        if self.input == "rgb":
+            return arrays["images"].take(block)[:, self.view_idx]
+        return arrays["masks"].take(block)[:, self.view_idx]
+
     def _read(self, block: np.ndarray):
         """Read samples ``block`` (dataset indices): images/masks of the fed views (uint8),
         vertices and (gfb) anchors."""
         arrays = self.ds.arrays
-        if self.input == "rgb":
-            img = arrays["images"].take(block)[:, self.view_idx]  # (b, S, 64, 64, 3)
-        else:
-            img = arrays["masks"].take(block)[:, self.view_idx]  # (b, S, 64, 64)
+        img = self.fed_images(block)
         verts = arrays["garment"].take(block).astype(np.float32)
         anch = None
-        if self.representation == "gfb":
+        if self.representation in BODY_REPRESENTATIONS:
+            closest = (
+                self.fixed_closest
+                if self.representation == "gfb_fixed"
+                else arrays["body_closest"].take(block)
+            )
             anch = anchors(
-                "gfb",
+                self.representation,
                 body_vertices=arrays["body_vertices"].take(block),
-                body_closest=arrays["body_closest"].take(block),
+                body_closest=closest,
             ).astype(np.float32)
         return img, verts, anch
 

@@ -4,9 +4,15 @@ DeepGarment regresses vertex *offsets* rather than absolute positions:
 
 - ``gfg`` (garment from garment): ``offset = garment − template_vertices`` — offsets from the
   reference garment dressed on the reference body in its rest pose;
-- ``gfb`` (garment from body): ``offset = garment − body_vertices[body_closest]`` — offsets from
-  each garment vertex's closest body vertex *of the same frame* (``body_closest`` is stored per
-  sample by the generator).
+- ``gfb`` (garment from body, the paper's definition): ``offset = garment −
+  body_vertices[body_closest]`` — offsets from each garment vertex's closest body vertex *of the
+  same frame* (``body_closest`` is stored per sample by the generator). The closest vertex
+  changes from frame to frame, so neighbouring garment vertices jump between anchors and any
+  prediction error opens a seam along those switches;
+- ``gfb_fixed`` (garment from body, crack-free): ``offset = garment − body_vertices[closest₀]``
+  with ``closest₀`` chosen once, the reference body's vertex closest to each template vertex
+  (:func:`fixed_closest`, what inference starts from too): neighbouring garment vertices keep
+  neighbouring anchors in every frame, so the offsets are as smooth as the garment.
 
 Both are ``offset = garment − anchor`` with a per-sample ``anchor (n, 3)``, so the inverse is
 ``garment = offset + anchor``; :func:`anchors` computes the anchor for a batch and works on
@@ -33,11 +39,13 @@ __all__ = [
     "STD_MODES",
     "Normalizer",
     "anchors",
+    "fixed_closest",
     "from_offsets",
     "to_offsets",
 ]
 
-REPRESENTATIONS = ("gfg", "gfb")
+REPRESENTATIONS = ("gfg", "gfb", "gfb_fixed")
+BODY_REPRESENTATIONS = ("gfb", "gfb_fixed")  # anchored on the body: need body vertices
 STD_MODES = ("axis", "coordinate", "none")
 
 
@@ -51,7 +59,9 @@ def anchors(kind: str, *, template_vertices=None, body_vertices=None, body_close
 
     ``gfg``: ``template_vertices (n, 3)`` (returned as is, broadcasts over a batch);
     ``gfb``: ``body_vertices (B, nb, 3)`` gathered at ``body_closest (B, n)`` -> ``(B, n, 3)``
-    (unbatched ``(nb, 3)`` / ``(n,)`` give ``(n, 3)``). numpy in, numpy out; torch in, torch out.
+    (unbatched ``(nb, 3)`` / ``(n,)`` give ``(n, 3)``); ``gfb_fixed``: the same at one
+    ``body_closest (n,)`` for every sample (:func:`fixed_closest`). numpy in, numpy out; torch in,
+    torch out.
     """
     _check_kind(kind)
     if kind == "gfg":
@@ -59,7 +69,11 @@ def anchors(kind: str, *, template_vertices=None, body_vertices=None, body_close
             raise ValueError("gfg needs template_vertices")
         return template_vertices
     if body_vertices is None or body_closest is None:
-        raise ValueError("gfb needs body_vertices and body_closest")
+        raise ValueError(f"{kind} needs body_vertices and body_closest")
+    if kind == "gfb_fixed":
+        if isinstance(body_vertices, torch.Tensor):
+            body_closest = torch.as_tensor(body_closest, device=body_vertices.device).long()
+        return body_vertices[..., body_closest, :]
     if isinstance(body_vertices, torch.Tensor):
         idx = torch.as_tensor(body_closest, device=body_vertices.device).long()
         if body_vertices.ndim == 2:
@@ -70,6 +84,15 @@ def anchors(kind: str, *, template_vertices=None, body_vertices=None, body_close
     if body_vertices.ndim == 2:
         return body_vertices[idx]
     return np.take_along_axis(body_vertices, idx[..., None], axis=1)
+
+
+def fixed_closest(template) -> np.ndarray:
+    """``(n,)`` the reference body's vertex closest to each template vertex (``gfb_fixed``'s
+    anchors), from a dataset template (``vertices``, ``body_vertices``: the reference garment on
+    the reference body at rest, both in its root frame)."""
+    from garmentnet.geometry.proximity import closest_vertices
+
+    return closest_vertices(template["vertices"], template["body_vertices"])[0]
 
 
 def to_offsets(garment, anchor):

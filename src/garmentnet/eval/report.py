@@ -51,7 +51,9 @@ def load_split(eval_dir: Path, split: str) -> list[dict]:
     if json_path.is_file():
         details = {r["experiment"]: r.get("details") for r in json.loads(json_path.read_text())}
     for r in rows:
-        for key in ("mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "size_mb"):
+        numeric = ("mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "baseline_ncs",
+                   "knn_mse", "knn_ncs", "knn_k", "size_mb")  # fmt: skip
+        for key in numeric:
             r[key] = float(r[key]) if r.get(key) not in (None, "") else float("nan")
         for key in ("n_train", "n_test", "params"):
             r[key] = int(float(r[key])) if r.get(key) not in (None, "") else 0

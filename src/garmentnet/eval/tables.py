@@ -33,12 +33,17 @@ __all__ = [
 
 COLUMNS = (
     "experiment", "garment", "representation", "space", "model", "head", "views", "input",
-    "loss", "split", "mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "n_train",
-    "n_test", "params", "size_mb", "ms_per_image",
+    "loss", "split", "mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "baseline_ncs",
+    "knn_mse", "knn_ncs", "knn_k", "learned", "n_train",
+    "n_test", "params", "size_mb", "ms_per_image", "timing_threads", "timing_runtime",
 )  # fmt: skip
-# baseline_mse: the test MSE (mm²) of the input-blind prediction, the training mean of the model's
-# target: the mean garment for GfG, the mean offset on the test frame's own body for GfB. A model
-# must beat it to have read anything from its image.
+# ms_per_image: median batch-1 image -> offsets latency at timing_threads intra-op threads, in
+# timing_runtime (what predict.py runs: onnxruntime on a CPU, torch for the flatten head).
+# baseline_mse / baseline_ncs: the test MSE (mm²) and NCS of the input-blind prediction, the
+# training mean of the model's target: the mean garment for GfG, the mean offset on the test
+# frame's own body for GfB. knn_*: the mean target of the knn_k training samples nearest in raw
+# pixels (k chosen on validation; garmentnet.eval.baselines). learned = 1 - mse / baseline_mse.
+# A model must beat both baselines on both metrics to have read anything from its image.
 
 # per_sample.csv: one line per evaluated test sample and checkpoint (the paired comparisons of
 # garmentnet.eval.conclusions use them: every row of a split sees the same samples).
@@ -97,7 +102,9 @@ def loss_name(loss_cfg: Mapping) -> str:
 
 def row_label(row: Mapping) -> str:
     """The paper's name for a row, e.g. ``GfG-MSE+normals viewMaxPool two views``."""
-    rep = {"gfg": "GfG", "gfb": "GfB"}.get(
+    # gfb_fixed is the GfB row as this project trains it (one anchor per vertex, no seams);
+    # gfb, the paper's per-frame closest vertex, is labelled apart so the two never share a slot
+    rep = {"gfg": "GfG", "gfb_fixed": "GfB", "gfb": "GfB(closest)"}.get(
         str(row.get("representation")), str(row.get("representation"))
     )
     loss = str(row.get("loss", ""))
@@ -138,6 +145,16 @@ def _num(x, spec: str) -> str:
         return "—"
 
 
+def _timing(r: Mapping) -> str:
+    """``2.93 (1 thread, onnxruntime)``; rows from before the columns existed show the ms alone."""
+    ms = _num(r.get("ms_per_image"), ".2f")
+    threads, runtime = r.get("timing_threads"), r.get("timing_runtime")
+    if threads in (None, "") or runtime in (None, ""):
+        return ms
+    unit = "thread" if str(threads) == "1" else "threads"
+    return f"{ms} ({threads} {unit}, {runtime})"
+
+
 def markdown(rows: Iterable[Mapping], *, title: str = "garmentnet results") -> str:
     """Tables 1 and 2 (paper row order) plus any other rows, as markdown."""
     rows = list(rows)
@@ -145,6 +162,8 @@ def markdown(rows: Iterable[Mapping], *, title: str = "garmentnet results") -> s
         f"# {title}",
         "",
         "Vertex MSE in mm² and NCS (cosine similarity of face normals), mean ± std over the test split.",
+        "ms/image: median batch-1 latency at the stated intra-op threads, in the runtime"
+        " predict.py uses (ONNX Runtime on a CPU, torch for the flatten head).",
         "",
     ]
     header = "| | experiment | head | MSE (mm²) | NCS | n_test | params | size (MB) | ms/image |"
@@ -156,7 +175,7 @@ def markdown(rows: Iterable[Mapping], *, title: str = "garmentnet results") -> s
         return (
             f"| {label} | {r.get('experiment', '')} | {r.get('head', '')} | {_fmt(r['mse_mean'], r['mse_std'], 1)} | "
             f"{_fmt(r['ncs_mean'], r['ncs_std'], 4)} | {r.get('n_test', '')} | {_num(r.get('params'), ',.0f')} | "
-            f"{_num(r.get('size_mb'), '.1f')} | {_num(r.get('ms_per_image'), '.2f')} |"
+            f"{_num(r.get('size_mb'), '.1f')} | {_timing(r)} |"
         )
 
     used: set[int] = set()

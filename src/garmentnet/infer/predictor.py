@@ -31,6 +31,7 @@ import numpy as np
 import torch
 
 from garmentnet.cli import UserError
+from garmentnet.data.representation import BODY_REPRESENTATIONS
 
 __all__ = ["RUNTIMES", "Prediction", "Predictor"]
 
@@ -169,7 +170,8 @@ class Predictor:
     ) -> np.ndarray:
         """Offsets (n, 3) -> garment vertices (n, 3) float64: gfg adds the template; gfb adds the
         closest vertices of ``body`` (nb, 3) (:func:`garmentnet.infer.dress_body.gfb_vertices`;
-        ``tree`` and ``closest0`` are its KD-tree and template correspondence, if known)."""
+        ``tree`` and ``closest0`` are its KD-tree and template correspondence, if known);
+        gfb_fixed adds the template correspondence itself (no re-search: it is its definition)."""
         from garmentnet.data.representation import anchors, from_offsets
 
         if self.representation == "gfg":
@@ -178,6 +180,8 @@ class Predictor:
             raise UserError("a gfb checkpoint needs a body to reconstruct the garment on")
         from garmentnet.infer.dress_body import gfb_vertices
 
+        if self.representation == "gfb_fixed":
+            iterations = 0
         return gfb_vertices(
             offsets, self.template_vertices, body, tree, closest0=closest0, iterations=iterations
         )[0]
@@ -215,9 +219,9 @@ class Predictor:
         offsets = self.offsets(x)
         ms["network"] = 1e3 * (time.perf_counter() - t0)
 
-        if self.representation == "gfb" and body is None:
+        if self.representation in BODY_REPRESENTATIONS and body is None:
             raise UserError("a gfb checkpoint needs a body to reconstruct the garment on")
-        if body is not None and self.representation == "gfb":
+        if body is not None and self.representation in BODY_REPRESENTATIONS:
             body.prepare(self.template_vertices)  # per body, not per photo: not assembly time
         t0 = time.perf_counter()
         if self.representation == "gfg":

@@ -254,19 +254,22 @@ class Generator:
                 reason = (result.reasons[i] or "invalid").split(":")[0].strip()
                 rejected[reason] = rejected.get(reason, 0) + 1
                 continue
-            t1 = time.perf_counter()
-            sample = self.render_frame(result.vertices[i], frames[i], body_faces, roots[t], rng)
-            t_render += time.perf_counter() - t1
-            if sample is None:
-                rejected["garment_out_of_view"] = rejected.get("garment_out_of_view", 0) + 1
-                continue
-            sample.update(
-                sequence=plan.sequence,
-                frame=plan.start + t,
-                body_id=plan.body_id,
-                motion_id=plan.motion_id,
-            )
-            samples.append(sample)
+            # render.draws renders of one simulated frame (a camera, sun and colour draw each, as
+            # the paper rendered under several lighting conditions): the simulation is the cost
+            for _ in range(int(self.cfg.render.get("draws", 1))):
+                t1 = time.perf_counter()
+                sample = self.render_frame(result.vertices[i], frames[i], body_faces, roots[t], rng)
+                t_render += time.perf_counter() - t1
+                if sample is None:
+                    rejected["garment_out_of_view"] = rejected.get("garment_out_of_view", 0) + 1
+                    continue
+                sample.update(
+                    sequence=plan.sequence,
+                    frame=plan.start + t,
+                    body_id=plan.body_id,
+                    motion_id=plan.motion_id,
+                )
+                samples.append(sample)
         timings["render"] = t_render
         arrays = {k: np.stack([s[k] for s in samples]) for k in samples[0]} if samples else {}
         meta = {

@@ -25,7 +25,7 @@ from omegaconf import DictConfig
 
 log = logging.getLogger(__name__)
 
-__all__ = ["evaluate", "evaluate_checkpoint", "expand_checkpoints", "head_sizes"]
+__all__ = ["evaluate", "evaluate_checkpoint", "expand_checkpoints", "head_sizes", "time_batch1"]
 
 
 def expand_checkpoints(pattern: str) -> list[Path]:
@@ -62,18 +62,61 @@ def head_sizes(module) -> dict[str, tuple[int, float]]:
 
 
 @torch.inference_mode()
-def _time_batch1(module, images: torch.Tensor, anchor: torch.Tensor, runs: int) -> float:
-    x, a = images[:1], anchor[:1]
-    for _ in range(3):
-        module.predict_vertices(x, a)
-    times = []
-    for _ in range(max(1, runs)):
-        t = time.perf_counter()
-        module.predict_vertices(x, a)
-        if x.is_cuda:
-            torch.cuda.synchronize()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times) * 1000.0)
+def time_batch1(module, images: torch.Tensor, runs: int, *, threads: int = 1,
+                runtime: str = "auto") -> tuple[float, str]:  # fmt: skip
+    """Median batch-1 ms of image -> offsets in the runtime ``predict.py`` uses (``auto``: ONNX
+    Runtime on a CPU except for the flatten head), at ``threads`` intra-op threads.
+
+    A fixed thread count makes the figure reproducible on a shared machine: torch's default of
+    every core oversubscribes as soon as another process runs (the flatten head measured
+    365-378 ms there against 35 ms alone). Returns (ms, the runtime that ran)."""
+    from garmentnet.infer.predictor import Predictor
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(int(threads))
+    try:
+        device = next(module.parameters()).device
+        predictor = Predictor(module, device=device, runtime=runtime, threads=int(threads))
+        x = images[:1]
+        for _ in range(3):
+            predictor.offsets(x)
+        times = []
+        for _ in range(max(1, runs)):
+            t = time.perf_counter()
+            predictor.offsets(x)
+            if x.is_cuda:
+                torch.cuda.synchronize()
+            times.append(time.perf_counter() - t)
+    finally:
+        torch.set_num_threads(before)
+    return float(np.median(times) * 1000.0), predictor.runtime
+
+
+def _mean(values: list, digits: int = 3):
+    """Rounded mean of a list of per-sample tensors; ``""`` for none (a skipped baseline)."""
+    return round(float(torch.cat(values).double().mean()), digits) if values else ""
+
+
+def knn_reference(ds, splits: dict, h) -> tuple | None:
+    """The k-NN baseline's training side for a checkpoint's split and inputs: (training image
+    vectors, training offsets, k chosen on the validation split, {k: validation MSE}); ``None``
+    when the training split would take more than 2 GB in memory (the columns stay empty)."""
+    from garmentnet.data.dataset import GarmentDataset, sample_nbytes
+    from garmentnet.eval.baselines import choose_k, flat_images
+
+    if len(splits["train"]) * sample_nbytes(ds, int(h.num_views), h.representation) > 2e9:
+        log.warning("k-NN baseline skipped: the training split does not fit in 2 GB")
+        return None
+    kw = dict(representation=h.representation, input=h.input, views=h.views, in_memory=True)
+    parts = {}
+    for name in ("train", "val"):
+        d = GarmentDataset(ds, splits[name], **kw)
+        parts[name] = (
+            flat_images(d.fed_images(d.indices)),
+            np.concatenate(list(d.offsets_blocks())),
+        )
+    k, scores = choose_k(*parts["train"], *parts["val"])
+    return (*parts["train"], k, scores)
 
 
 def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, dict]:
@@ -127,7 +170,16 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
     blind_offsets = module.normalizer.denormalize(
         torch.zeros(1, 3 * int(h.num_vertices), device=device)
     )
-    baseline = []
+    from garmentnet.eval.baselines import flat_images, knn_offsets
+
+    knn = knn_reference(ds, splits, h)
+    knn_all = None
+    if knn is not None:
+        knn_all = torch.from_numpy(
+            knn_offsets(knn[0], knn[1], flat_images(dataset.fed_images(idx)), knn[2])
+        )
+    base = {"blind_mse": [], "blind_ncs": [], "knn_mse": [], "knn_ncs": []}
+    seen = 0
     first, kept = None, {"pred": [], "gt": []}
     n_keep = int(cfg.get("samples", 0) or 0)
     with torch.inference_mode():
@@ -139,14 +191,24 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
                 first = (images, anchor)
             pred = module.predict_vertices(images, anchor)
             mse.append(vertex_mse_mm2(pred, gt).cpu())
-            baseline.append(vertex_mse_mm2((blind_offsets + anchor).expand_as(gt), gt).cpu())
             cos.append(ncs(pred, gt, faces).cpu())
+            blind = (blind_offsets + anchor).expand_as(gt)
+            base["blind_mse"].append(vertex_mse_mm2(blind, gt).cpu())
+            base["blind_ncs"].append(ncs(blind, gt, faces).cpu())
+            if knn_all is not None:
+                near = knn_all[seen : seen + len(gt)].to(device=device, dtype=gt.dtype) + anchor
+                base["knn_mse"].append(vertex_mse_mm2(near, gt).cpu())
+                base["knn_ncs"].append(ncs(near, gt, faces).cpu())
+            seen += len(gt)
             sq_sum += ((pred - gt).square().sum(-1) * 1e6).sum(0).double().cpu()
             if sum(len(p) for p in kept["pred"]) < n_keep:
                 kept["pred"].append(pred.cpu().numpy())
                 kept["gt"].append(gt.cpu().numpy())
     mse_t, ncs_t = torch.cat(mse).double(), torch.cat(cos).double()
-    ms = _time_batch1(module, *first, int(cfg.get("timing_runs", 20)))
+    ms, runtime = time_batch1(
+        module, first[0], int(cfg.get("timing_runs", 20)),
+        threads=int(cfg.get("timing_threads", 1)), runtime=str(cfg.get("runtime", "auto")),
+    )  # fmt: skip
     std = lambda t: float(t.std(unbiased=False)) if len(t) > 1 else 0.0
     row = {
         "experiment": conf.get("experiment_name") or Path(path).parent.parent.name,
@@ -163,12 +225,19 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
         "mse_std": std(mse_t),
         "ncs_mean": float(ncs_t.mean()),
         "ncs_std": std(ncs_t),
-        "baseline_mse": round(float(torch.cat(baseline).double().mean()), 3),
+        "baseline_mse": _mean(base["blind_mse"]),
+        "baseline_ncs": _mean(base["blind_ncs"], 4),
+        "knn_mse": _mean(base["knn_mse"]),
+        "knn_ncs": _mean(base["knn_ncs"], 4),
+        "knn_k": "" if knn is None else int(knn[2]),
+        "learned": round(1.0 - float(mse_t.mean()) / _mean(base["blind_mse"]), 4),
         "n_train": len(splits["train"]),
         "n_test": len(idx),
         "params": count_parameters(module.net),
         "size_mb": round(size_mb(module.net), 3),
         "ms_per_image": round(ms, 3),
+        "timing_threads": int(cfg.get("timing_threads", 1)),
+        "timing_runtime": runtime,
     }
     template = {"vertices": ds.template["vertices"], "faces": ds.template["faces"]}
     info = {"module": module, **template}

@@ -35,6 +35,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from garmentnet.cli import UserError
+from garmentnet.data.representation import BODY_REPRESENTATIONS
 from garmentnet.infer.outputs import (
     Staging,
     ms_since,
@@ -237,7 +238,7 @@ def _predict(cfg: DictConfig) -> dict:
         raise UserError(
             f"{cfg.ckpt}: a {predictor.views} checkpoint takes a photo pair, not a sequence"
         )
-    if body_requested(cfg.body) and predictor.representation != "gfb":
+    if body_requested(cfg.body) and predictor.representation not in BODY_REPRESENTATIONS:
         raise UserError(
             f"body=...: dressing a body needs a gfb checkpoint; {cfg.ckpt} is {predictor.representation}"
         )
@@ -258,11 +259,11 @@ def _predict(cfg: DictConfig) -> dict:
         timings["segmentation"] += ms_since(t0)
 
     body = None
-    if predictor.representation == "gfb" or body_requested(cfg.body):
+    if predictor.representation in BODY_REPRESENTATIONS or body_requested(cfg.body):
         t0 = time.perf_counter()
         body = load_body(cfg.body, garment=predictor.garment,
                          num_frames=1 if kind == "photo" else len(photos), fps=fps or 30.0)  # fmt: skip
-        if predictor.representation == "gfb":
+        if predictor.representation in BODY_REPRESENTATIONS:
             body.prepare(predictor.template_vertices)  # KD-trees + template correspondence
         timings["body"] = ms_since(t0)
 
