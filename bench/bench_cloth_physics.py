@@ -175,7 +175,7 @@ def figures(results: dict, dress_off: np.ndarray, dress_on: np.ndarray) -> None:
     ax[0].bar(x - 0.2, [r["worst_stretch_mean_after_1s"] - 1 for r in rows], 0.4, label="mean")
     ax[0].bar(x + 0.2, [(r["worst_stretch_max_after_1s"] - 1) / 10 for r in rows], 0.4,
               label="max / 10")  # fmt: skip
-    ax[0].axhline(0.03, color="k", lw=0.8, ls="--")
+    ax[0].axhline(0.03, color="k", lw=0.8, ls="--", label="limits: mean 1.03, max 1.3")
     ax[0].set(xticks=x, xticklabels=labels, ylabel="edge stretch - 1", title="stretch (T-shirt)")
     ax[0].legend(fontsize=7)
     ax[1].bar(x, [-100 * r["top_sag_m"] for r in rows], color="tab:red")

@@ -11,6 +11,7 @@ import math
 import os
 from pathlib import Path
 
+from garmentnet.eval.report_tables import results_table as _table
 from garmentnet.eval.tables import PAPER_ROWS, TABLES
 
 __all__ = ["page"]
@@ -19,61 +20,6 @@ SPLIT_TITLES = {
     "random": "random split (the paper's: 90 % / 10 % of the frames)",
     "sequence": "sequence-level split (no sequence in both train and test)",
 }
-
-
-def _pm(mean: float, std: float, digits: int) -> str:
-    return f"{mean:.{digits}f} ± {std:.{digits}f}"
-
-
-def _num(x: float, digits: int) -> str:
-    return "—" if x != x else f"{x:.{digits}f}"  # NaN: a column older CSVs lack
-
-
-def below_baselines(r: dict) -> list[str]:
-    """The baselines (``blind``, ``k-NN``) a row fails to beat on MSE or NCS (flagged in the
-    tables); a baseline an older CSV lacks is not judged."""
-    fails = []
-    for name, mse, ncs in (
-        ("blind", "baseline_mse", "baseline_ncs"),
-        ("k-NN", "knn_mse", "knn_ncs"),
-    ):
-        worse_mse = r[mse] == r[mse] and r["mse_mean"] >= r[mse]
-        worse_ncs = r[ncs] == r[ncs] and r["ncs_mean"] <= r[ncs]
-        if worse_mse or worse_ncs:
-            fails.append(name)
-    return fails
-
-
-def _table(rows: list[dict], garment: str) -> list[str]:
-    out = [
-        "| paper row | experiment | MSE (mm²) | NCS | blind MSE / NCS | k-NN MSE / NCS (k) "
-        "| learned | beats both baselines |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    mine = [r for r in rows if r["garment"] == garment]
-
-    def line(paper: str, r: dict) -> str:
-        fails = below_baselines(r)
-        k = f" ({int(r['knn_k'])})" if r["knn_k"] == r["knn_k"] else ""
-        return (
-            f"| {paper} | `{r['experiment']}` | {_pm(r['mse_mean'], r['mse_std'], 0)} | "
-            f"{_pm(r['ncs_mean'], r['ncs_std'], 3)} | {r['baseline_mse']:.0f} / "
-            f"{_num(r['baseline_ncs'], 3)} | {_num(r['knn_mse'], 0)} / {_num(r['knn_ncs'], 3)}{k} | "
-            f"{1 - r['mse_mean'] / r['baseline_mse']:.2f} | "
-            f"{'**no: not ' + ', '.join(fails) + '**' if fails else 'yes'} |"
-        )
-
-    used = set()
-    for label in PAPER_ROWS[garment]:  # the paper's rows in its order, one run each
-        hits = [r for r in mine if r["label"] == label]
-        if hits:
-            used.add(hits[0]["experiment"])
-            out.append(line(label, hits[0]))
-        else:
-            out.append(f"| {label} | — | — | — | — | — | — | — |")
-    for r in sorted((r for r in mine if r["experiment"] not in used), key=lambda r: r["label"]):
-        out.append(line(f"*{r['label']} (not in the paper)*", r))  # every further run
-    return out
 
 
 def _comparison_line(res: dict) -> str:
