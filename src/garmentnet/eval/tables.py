@@ -145,6 +145,19 @@ def _num(x, spec: str) -> str:
         return "—"
 
 
+def _baselines(r: Mapping) -> str:
+    """``5078 / 3894 mm², 0.885 / 0.901`` and a bold flag when the row does not beat one."""
+    try:
+        mse, ncs = float(r["mse_mean"]), float(r["ncs_mean"])
+        blind = float(r["baseline_mse"]), float(r["baseline_ncs"])
+        knn = float(r["knn_mse"]), float(r["knn_ncs"])
+    except (KeyError, TypeError, ValueError):
+        return "—"
+    text = f"{blind[0]:.0f} / {knn[0]:.0f} mm², {blind[1]:.3f} / {knn[1]:.3f}"
+    beaten = all(mse < m and ncs > c for m, c in (blind, knn))
+    return text if beaten else f"{text} **below a baseline**"
+
+
 def _timing(r: Mapping) -> str:
     """``2.93 (1 thread, onnxruntime)``; rows from before the columns existed show the ms alone."""
     ms = _num(r.get("ms_per_image"), ".2f")
@@ -166,15 +179,19 @@ def markdown(rows: Iterable[Mapping], *, title: str = "garmentnet results") -> s
         " predict.py uses (ONNX Runtime on a CPU, torch for the flatten head).",
         "",
     ]
-    header = "| | experiment | head | MSE (mm²) | NCS | n_test | params | size (MB) | ms/image |"
-    rule = "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    header = (
+        "| | experiment | head | MSE (mm²) | NCS | blind / k-NN MSE, NCS | n_test | params "
+        "| size (MB) | ms/image |"
+    )
+    rule = "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 
     def line(label: str, r: Mapping | None) -> str:
         if r is None:
-            return f"| {label} | — | — | — | — | — | — | — | — |"
+            return f"| {label} | — | — | — | — | — | — | — | — | — |"
         return (
             f"| {label} | {r.get('experiment', '')} | {r.get('head', '')} | {_fmt(r['mse_mean'], r['mse_std'], 1)} | "
-            f"{_fmt(r['ncs_mean'], r['ncs_std'], 4)} | {r.get('n_test', '')} | {_num(r.get('params'), ',.0f')} | "
+            f"{_fmt(r['ncs_mean'], r['ncs_std'], 4)} | {_baselines(r)} | {r.get('n_test', '')} | "
+            f"{_num(r.get('params'), ',.0f')} | "
             f"{_num(r.get('size_mb'), '.1f')} | {_timing(r)} |"
         )
 
