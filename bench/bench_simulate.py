@@ -24,6 +24,31 @@ from pathlib import Path
 import numpy as np
 
 
+def measure(template, body, frames, lead_in: int, run_kw: dict) -> dict:
+    """Speed and quality of one solver setting on the walk (after a warm-up of kernel builds)."""
+    from garmentnet.geometry.proximity import inside_body
+    from garmentnet.synth.simulate import simulate, unique_edges
+
+    e = unique_edges(template.faces)
+    rest = np.linalg.norm(np.subtract(*template.vertices[e.T]), axis=1)
+    warm = simulate(template, body.faces, frames[:3], **run_kw)
+    res = simulate(template, body.faces, frames, **run_kw)
+    v = res.vertices
+    ratio = [np.linalg.norm(np.subtract(*v[i][e.T]), axis=1) / rest for i in range(len(v))]
+    inside = [float(inside_body(v[i], frames[i], body.faces).mean()) for i in range(len(v))]
+    return dict(
+        seconds_per_frame=res.seconds["per_frame"],
+        build_seconds=warm.seconds["build"],
+        valid_frames=int(res.valid.sum()),
+        frames=len(frames),
+        max_inside_fraction=max(inside[lead_in:]),
+        max_mean_edge_ratio=float(max(r.mean() for r in ratio)),
+        max_edge_ratio=float(max(r.max() for r in ratio)),
+        reasons=sorted({r for r in res.reasons if r}),
+        seconds=res.seconds,
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--frames", type=int, default=20, help="frames after the 6 lead-in frames")
@@ -39,11 +64,10 @@ def main() -> None:
     import warp as wp
     from omegaconf import OmegaConf
 
-    from garmentnet.geometry.proximity import inside_body
     from garmentnet.synth.body import make_body, reference_phenotype
     from garmentnet.synth.garment import load_template
     from garmentnet.synth.motion import builtin_motion
-    from garmentnet.synth.simulate import cloth_params, default_device, simulate, unique_edges
+    from garmentnet.synth.simulate import cloth_params, default_device
 
     conf = Path(__file__).resolve().parents[1] / "conf"
     sim_cfg = OmegaConf.load(conf / "sim" / "vbd.yaml")
@@ -58,8 +82,6 @@ def main() -> None:
     settle_s = time.perf_counter() - t0
     motion = builtin_motion("walk", seconds=args.frames / 30 + 0.5)
     frames = body.animate(motion, lead_in=lead_in).vertices[: lead_in + args.frames]
-    e = unique_edges(template.faces)
-    rest = np.linalg.norm(np.subtract(*template.vertices[e.T]), axis=1)
     results = []
     for config in args.configs.split(","):
         solver, substeps, iterations = config.split(":")
@@ -67,25 +89,7 @@ def main() -> None:
         params = weightless if solver == "off" else knit
         run_kw = dict(kw, solver="vbd", params=params)
         try:
-            warm = simulate(template, body.faces, frames[:3], **run_kw)  # warm-up: kernel builds
-            res = simulate(template, body.faces, frames, **run_kw)
-            v = res.vertices
-            ratio = [np.linalg.norm(np.subtract(*v[i][e.T]), axis=1) / rest for i in range(len(v))]
-            inside = [float(inside_body(v[i], frames[i], body.faces).mean()) for i in range(len(v))]
-            results.append(
-                dict(
-                    **kw,
-                    seconds_per_frame=res.seconds["per_frame"],
-                    build_seconds=warm.seconds["build"],
-                    valid_frames=int(res.valid.sum()),
-                    frames=len(frames),
-                    max_inside_fraction=max(inside[lead_in:]),
-                    max_mean_edge_ratio=float(max(r.mean() for r in ratio)),
-                    max_edge_ratio=float(max(r.max() for r in ratio)),
-                    reasons=sorted({r for r in res.reasons if r}),
-                    seconds=res.seconds,
-                )
-            )
+            results.append(dict(**kw, **measure(template, body, frames, lead_in, run_kw)))
         except Exception as ex:  # record why a solver could not run instead of losing the others
             results.append(dict(**kw, error=f"{type(ex).__name__}: {ex}"))
         print(json.dumps(results[-1], default=float), flush=True)

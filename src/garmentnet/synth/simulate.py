@@ -257,6 +257,24 @@ class ClothSim:
 _SIM_CACHE: dict[tuple, ClothSim] = {}
 
 
+def _cached_sim(tv, tf, body0, body_faces, **kw) -> ClothSim:
+    """The :class:`ClothSim` for this rest shape, body topology and settings, built once: the
+    model depends on the rest shape only, so every sequence of a dataset reuses it."""
+    key = (
+        tv.tobytes().__hash__(),
+        tf.tobytes().__hash__(),
+        np.asarray(body_faces).tobytes().__hash__(),
+        body0.shape[0],
+        *sorted(kw.items(), key=lambda item: item[0]),
+    )
+    sim = _SIM_CACHE.get(key)
+    if sim is None:
+        sim = ClothSim(tv, tf, body0, body_faces, **kw)
+        _SIM_CACHE.clear()  # one model at a time: they hold device memory
+        _SIM_CACHE[key] = sim
+    return sim
+
+
 def simulate(
     template,
     body_faces: np.ndarray,
@@ -300,51 +318,17 @@ def simulate(
     if len(frames) < 2:
         raise SimError(f"body_frames: need at least 2 frames, got {len(frames)}")
     t0 = time.perf_counter()
-    key = (
-        tv.tobytes().__hash__(),
-        tf.tobytes().__hash__(),
-        np.asarray(body_faces).tobytes().__hash__(),
-        frames.shape[1],
-        fps,
-        substeps,
-        iterations,
-        solver,
-        device,
-        params,
-    )
-    sim = _SIM_CACHE.get(key)
-    if sim is None:
-        sim = ClothSim(
-            tv,
-            tf,
-            frames[0],
-            body_faces,
-            fps=fps,
-            substeps=substeps,
-            iterations=iterations,
-            solver=solver,
-            device=device,
-            params=params,
-        )
-        _SIM_CACHE.clear()  # one model at a time: they hold device memory
-        _SIM_CACHE[key] = sim
+    sim = _cached_sim(tv, tf, frames[0], body_faces, fps=fps, substeps=substeps,
+                      iterations=iterations, solver=solver, device=device, params=params)  # fmt: skip
     t1 = time.perf_counter()
     verts, per_frame = sim.run(start if start is not None else tv, frames)
     t2 = time.perf_counter()
     edges = unique_edges(tf)
     rest = np.linalg.norm(tv[edges[:, 0]] - tv[edges[:, 1]], axis=1)
+    limits = dict(max_inside_fraction=max_inside_fraction, max_mean_stretch=max_stretch[0],
+                  max_edge_stretch=max_stretch[1])  # fmt: skip
     reasons = [
-        frame_quality(
-            verts[t],
-            tf,
-            rest,
-            edges,
-            frames[t],
-            body_faces,
-            max_inside_fraction=max_inside_fraction,
-            max_mean_stretch=max_stretch[0],
-            max_edge_stretch=max_stretch[1],
-        )
+        frame_quality(verts[t], tf, rest, edges, frames[t], body_faces, **limits)
         for t in range(len(frames))
     ]
     seconds = {

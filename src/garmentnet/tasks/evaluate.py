@@ -119,27 +119,17 @@ def knn_reference(ds, splits: dict, h) -> tuple | None:
     return (*parts["train"], k, scores)
 
 
-def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, dict]:
-    """One result row, the mean per-vertex squared error (n,) in mm², and the template."""
-    from torch.utils.data import DataLoader
-
-    from garmentnet.checkpoint import check_template, load
+def _checkpoint_splits(path: Path, module, cfg: DictConfig):
+    """The checkpoint's dataset (``data_root`` or its own ``data.root``; its template checked)
+    and its train/val/test split, rebuilt from its config."""
+    from garmentnet.checkpoint import CheckpointError, check_template
     from garmentnet.data.datamodule import split_indices
-    from garmentnet.data.dataset import GarmentDataset, sample_nbytes
     from garmentnet.data.format import open_dataset
-    from garmentnet.eval.tables import loss_name, model_name
-    from garmentnet.metrics import ncs, vertex_mse_mm2
-    from garmentnet.models import count_parameters, size_mb
 
-    device = torch.device(cfg.get("device", "cpu"))
-    module = load(path, map_location="cpu").to(device)
-    h = module.hparams
-    conf = h.config or {}
+    conf = module.hparams.config or {}
     data = conf.get("data", {})
     root = cfg.get("data_root") or data.get("root")
     if not root:
-        from garmentnet.checkpoint import CheckpointError
-
         raise CheckpointError(f"{path}: records no dataset root; pass data_root=DIR")
     ds = open_dataset(root)
     check_template(module, ds.template, where=root)
@@ -151,6 +141,62 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
         val_fraction=float(data.get("val_fraction", 0.1)),
         seed=int(data.get("seed", conf.get("seed", 0))),
     )
+    return ds, splits
+
+
+@torch.inference_mode()
+def _score_split(module, loader, knn_all: torch.Tensor | None, n_keep: int):
+    """Per-sample MSE and NCS of the model and of its baselines over ``loader``; the summed
+    per-vertex squared error (n,) mm²; the first ``n_keep`` predictions; the first batch."""
+    from garmentnet.metrics import ncs, vertex_mse_mm2
+
+    device = next(module.parameters()).device
+    faces = module.template_faces
+    n = int(module.hparams.num_vertices)
+    mse, cos, sq_sum = [], [], torch.zeros(n, dtype=torch.float64)
+    # the input-blind baseline: the training mean of the model's target (normalized offsets 0)
+    blind_offsets = module.normalizer.denormalize(torch.zeros(1, 3 * n, device=device))
+    base = {"blind_mse": [], "blind_ncs": [], "knn_mse": [], "knn_ncs": []}
+    seen, first, kept = 0, None, {"pred": [], "gt": []}
+    for batch in loader:
+        images = batch["images"].to(device)
+        anchor = batch["anchor"].to(device)
+        gt = batch["vertices"].to(device)
+        if first is None:
+            first = (images, anchor)
+        pred = module.predict_vertices(images, anchor)
+        mse.append(vertex_mse_mm2(pred, gt).cpu())
+        cos.append(ncs(pred, gt, faces).cpu())
+        blind = (blind_offsets + anchor).expand_as(gt)
+        base["blind_mse"].append(vertex_mse_mm2(blind, gt).cpu())
+        base["blind_ncs"].append(ncs(blind, gt, faces).cpu())
+        if knn_all is not None:
+            near = knn_all[seen : seen + len(gt)].to(device=device, dtype=gt.dtype) + anchor
+            base["knn_mse"].append(vertex_mse_mm2(near, gt).cpu())
+            base["knn_ncs"].append(ncs(near, gt, faces).cpu())
+        seen += len(gt)
+        sq_sum += ((pred - gt).square().sum(-1) * 1e6).sum(0).double().cpu()
+        if sum(len(p) for p in kept["pred"]) < n_keep:
+            kept["pred"].append(pred.cpu().numpy())
+            kept["gt"].append(gt.cpu().numpy())
+    return mse, cos, sq_sum, base, kept, first
+
+
+def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, dict]:
+    """One result row, the mean per-vertex squared error (n,) in mm², and the template."""
+    from torch.utils.data import DataLoader
+
+    from garmentnet.checkpoint import load
+    from garmentnet.data.dataset import GarmentDataset, sample_nbytes
+    from garmentnet.eval.tables import loss_name, model_name
+    from garmentnet.models import count_parameters, size_mb
+
+    device = torch.device(cfg.get("device", "cpu"))
+    module = load(path, map_location="cpu").to(device)
+    h = module.hparams
+    conf = h.config or {}
+    data = conf.get("data", {})
+    ds, splits = _checkpoint_splits(path, module, cfg)
     which = str(cfg.get("split", "test"))
     if which not in splits:
         from garmentnet.cli import UserError
@@ -164,12 +210,6 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
         ds, idx, representation=h.representation, input=h.input, views=h.views, in_memory=in_memory
     )
     loader = DataLoader(dataset, batch_size=int(cfg.get("batch_size", 32)), shuffle=False)
-    faces = module.template_faces
-    mse, cos, sq_sum = [], [], torch.zeros(h.num_vertices, dtype=torch.float64)
-    # the input-blind baseline: the training mean of the model's target (normalized offsets 0)
-    blind_offsets = module.normalizer.denormalize(
-        torch.zeros(1, 3 * int(h.num_vertices), device=device)
-    )
     from garmentnet.eval.baselines import flat_images, knn_offsets
 
     knn = knn_reference(ds, splits, h)
@@ -178,32 +218,8 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
         knn_all = torch.from_numpy(
             knn_offsets(knn[0], knn[1], flat_images(dataset.fed_images(idx)), knn[2])
         )
-    base = {"blind_mse": [], "blind_ncs": [], "knn_mse": [], "knn_ncs": []}
-    seen = 0
-    first, kept = None, {"pred": [], "gt": []}
     n_keep = int(cfg.get("samples", 0) or 0)
-    with torch.inference_mode():
-        for batch in loader:
-            images = batch["images"].to(device)
-            anchor = batch["anchor"].to(device)
-            gt = batch["vertices"].to(device)
-            if first is None:
-                first = (images, anchor)
-            pred = module.predict_vertices(images, anchor)
-            mse.append(vertex_mse_mm2(pred, gt).cpu())
-            cos.append(ncs(pred, gt, faces).cpu())
-            blind = (blind_offsets + anchor).expand_as(gt)
-            base["blind_mse"].append(vertex_mse_mm2(blind, gt).cpu())
-            base["blind_ncs"].append(ncs(blind, gt, faces).cpu())
-            if knn_all is not None:
-                near = knn_all[seen : seen + len(gt)].to(device=device, dtype=gt.dtype) + anchor
-                base["knn_mse"].append(vertex_mse_mm2(near, gt).cpu())
-                base["knn_ncs"].append(ncs(near, gt, faces).cpu())
-            seen += len(gt)
-            sq_sum += ((pred - gt).square().sum(-1) * 1e6).sum(0).double().cpu()
-            if sum(len(p) for p in kept["pred"]) < n_keep:
-                kept["pred"].append(pred.cpu().numpy())
-                kept["gt"].append(gt.cpu().numpy())
+    mse, cos, sq_sum, base, kept, first = _score_split(module, loader, knn_all, n_keep)
     mse_t, ncs_t = torch.cat(mse).double(), torch.cat(cos).double()
     ms, runtime = time_batch1(
         module, first[0], int(cfg.get("timing_runs", 20)),
