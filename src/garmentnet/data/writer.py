@@ -53,6 +53,9 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"not JSON serializable: {type(obj).__name__}")
 
 
+EMPTY = "empty_sequences"  # one JSON per sequence with every frame rejected
+
+
 class DatasetWriter:
     """Write a dataset shard by shard. Safe for several processes writing different shards of the
     same root at once (each shard is renamed into place atomically; the template is identical).
@@ -126,8 +129,18 @@ class DatasetWriter:
         return self.root / SHARDS / shard_id
 
     def has_shard(self, shard_id: str) -> bool:
-        """True when the shard is complete (renamed into place with its shard.json)."""
-        return (self.shard_path(shard_id) / SHARD_META).is_file()
+        """True when the shard is complete (renamed into place with its shard.json), or its
+        sequence was simulated and every frame rejected (:meth:`write_empty`): done either way."""
+        empty = self.root / EMPTY / f"{shard_id}.json"
+        return (self.shard_path(shard_id) / SHARD_META).is_file() or empty.is_file()
+
+    def write_empty(self, shard_id: str, meta: Mapping[str, Any]) -> Path:
+        """Record a sequence whose every frame was rejected: no shard, but its ``rejected``
+        counts reach the manifest and a resumed run does not simulate it again."""
+        path = self.root / EMPTY / f"{shard_id}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _write_json_atomic(path, {"id": shard_id, **dict(meta)})
+        return path
 
     def write_shard(
         self, shard_id: str, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any] | None = None
@@ -209,6 +222,14 @@ class DatasetWriter:
                 timings[stage] = timings.get(stage, 0.0) + float(sec)
             for reason, count in meta.get("rejected", {}).items():
                 rejected[reason] = rejected.get(reason, 0) + int(count)
+        empty = []
+        for path in (
+            sorted((self.root / EMPTY).glob("*.json")) if (self.root / EMPTY).is_dir() else []
+        ):
+            meta = json.loads(path.read_text())
+            empty.append(meta["id"])
+            for reason, count in meta.get("rejected", {}).items():
+                rejected[reason] = rejected.get(reason, 0) + int(count)
         if not shards:
             raise DatasetError(f"{self.root}: no complete shard to finalize")
         manifest = {
@@ -233,6 +254,7 @@ class DatasetWriter:
             "versions": package_versions(),
             "timings_s": timings,
             "rejected_frames": rejected,
+            "empty_sequences": empty,  # every frame rejected: counted above, no shard
             **self.extra,
             **manifest_extra,
         }

@@ -57,6 +57,7 @@ def generate(cfg: DictConfig) -> Path:
                 written += len(arrays["garment"])
             else:
                 log.warning("sequence %s: every frame rejected %s", plan.shard_id, meta["rejected"])
+                writer.write_empty(plan.shard_id, meta)
             for stage, sec in meta["timings"].items():
                 stages[stage] = stages.get(stage, 0.0) + sec
             bar.update(plan.stop - plan.start)
