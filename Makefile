@@ -53,7 +53,9 @@ bench: install
 	$(PY) bench/run_all.py
 
 # Tables 1 and 2 on generated data (random and sequence-level splits) -> docs/results.md;
-# 1 h 49 min on the 2-core CPU from a fresh clone (generate 32 min, train 73, evaluate 4). SIZE=paper for the paper's scale on a GPU (see scripts/reproduce.sh).
+# 1 h 49 min on the 2-core CPU from a fresh clone with weightless cloth (generate 32 min, train 73,
+# evaluate 4); with gravity the generation takes 40 min. SIZE=paper for the paper's scale on a GPU
+# (see scripts/reproduce.sh).
 reproduce: install
 	bash scripts/reproduce.sh
 

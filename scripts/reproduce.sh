@@ -3,8 +3,9 @@
 # sequence-level split -> docs/results.md, docs/results/*.csv and docs/results/figures/.
 #
 #   bash scripts/reproduce.sh [STAGE ...]     stages: generate train evaluate report (default: all)
-#   SIZE=repro  (default) 2-core CPU: 1 h 49 min measured from a fresh clone (generate 32 min,
-#               train 28 runs 73 min, evaluate + report 4 min)
+#   SIZE=repro  (default) 2-core CPU: 1 h 49 min measured from a fresh clone with weightless cloth
+#               (generate 32 min, train 28 runs 73 min, evaluate + report 4 min); with gravity
+#               the generation takes 40 min (30 runs to train now)
 #   SIZE=paper  the paper's scale on a GPU: TRAINER=gpu, 100 epochs (generate on a cluster first:
 #               see conf/size/paper.yaml; DATA_JOBS only sets the local processes)
 #   CMU=FILE    the CMU trial added to the six built-in motions (default: the shared fixture)
