@@ -3,9 +3,9 @@ row does not beat them (:mod:`garmentnet.eval.report_text` writes the page aroun
 
 from __future__ import annotations
 
-from garmentnet.eval.tables import PAPER_ROWS
+from garmentnet.eval.tables import PAPER_ROWS, below_baselines
 
-__all__ = ["below_baselines", "pm", "results_table"]
+__all__ = ["pm", "results_table"]
 
 
 def pm(mean: float, std: float, digits: int) -> str:
@@ -14,21 +14,6 @@ def pm(mean: float, std: float, digits: int) -> str:
 
 def _num(x: float, digits: int) -> str:
     return "—" if x != x else f"{x:.{digits}f}"  # NaN: a column older CSVs lack
-
-
-def below_baselines(r: dict) -> list[str]:
-    """The baselines (``blind``, ``k-NN``) a row fails to beat on MSE or NCS (flagged in the
-    tables); a baseline an older CSV lacks is not judged."""
-    fails = []
-    for name, mse, ncs in (
-        ("blind", "baseline_mse", "baseline_ncs"),
-        ("k-NN", "knn_mse", "knn_ncs"),
-    ):
-        worse_mse = r[mse] == r[mse] and r["mse_mean"] >= r[mse]
-        worse_ncs = r[ncs] == r[ncs] and r["ncs_mean"] <= r[ncs]
-        if worse_mse or worse_ncs:
-            fails.append(name)
-    return fails
 
 
 def results_table(rows: list[dict], garment: str) -> list[str]:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 __all__ = [
     "COLUMNS",
+    "below_baselines",
     "PAPER_ROWS",
     "PER_SAMPLE_COLUMNS",
     "TABLES",
@@ -145,17 +146,32 @@ def _num(x, spec: str) -> str:
         return "—"
 
 
+def _value(r: Mapping, key: str) -> float:
+    """A row's number (CSV strings and floats alike); NaN when the row lacks it."""
+    try:
+        return float(r[key])
+    except (KeyError, TypeError, ValueError):
+        return float("nan")
+
+
+def below_baselines(r: Mapping) -> list[str]:
+    """The baselines (``blind``, ``k-NN``) a row fails to beat on MSE or NCS (flagged in the
+    tables); a baseline an older CSV lacks is not judged."""
+    mse, ncs = _value(r, "mse_mean"), _value(r, "ncs_mean")
+    fails = []
+    for name, m, c in (("blind", "baseline_mse", "baseline_ncs"), ("k-NN", "knn_mse", "knn_ncs")):
+        if mse >= _value(r, m) or ncs <= _value(r, c):  # NaN compares False: not judged
+            fails.append(name)
+    return fails
+
+
 def _baselines(r: Mapping) -> str:
     """``5078 / 3894 mm², 0.885 / 0.901`` and a bold flag when the row does not beat one."""
-    try:
-        mse, ncs = float(r["mse_mean"]), float(r["ncs_mean"])
-        blind = float(r["baseline_mse"]), float(r["baseline_ncs"])
-        knn = float(r["knn_mse"]), float(r["knn_ncs"])
-    except (KeyError, TypeError, ValueError):
+    values = [_value(r, k) for k in ("baseline_mse", "knn_mse", "baseline_ncs", "knn_ncs")]
+    if any(v != v for v in values):
         return "—"
-    text = f"{blind[0]:.0f} / {knn[0]:.0f} mm², {blind[1]:.3f} / {knn[1]:.3f}"
-    beaten = all(mse < m and ncs > c for m, c in (blind, knn))
-    return text if beaten else f"{text} **below a baseline**"
+    text = f"{values[0]:.0f} / {values[1]:.0f} mm², {values[2]:.3f} / {values[3]:.3f}"
+    return f"{text} **below a baseline**" if below_baselines(r) else text
 
 
 def _timing(r: Mapping) -> str:
