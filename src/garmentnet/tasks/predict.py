@@ -49,6 +49,7 @@ log = logging.getLogger(__name__)
 __all__ = ["predict"]
 
 FORMATS = ("obj", "ply", "glb")
+SEGMENTERS = ("auto", "grabcut", "scribbles", "mask")
 
 
 @contextlib.contextmanager
@@ -85,8 +86,8 @@ def _check_cfg(cfg: DictConfig) -> str:
     smooth = cfg.get("smooth") or 0.0
     if isinstance(smooth, bool) or not isinstance(smooth, int | float) or not 0 <= smooth < 1e6:
         raise UserError(f"smooth={smooth!r}: a Gaussian sigma in frames, >= 0 (0 = off)")
-    if cfg.segment.name not in ("auto", "scribbles", "mask"):
-        raise UserError(f"segment={cfg.segment.name}: choose auto, scribbles or mask")
+    if cfg.segment.name not in SEGMENTERS:
+        raise UserError(f"segment={cfg.segment.name}: choose {', '.join(SEGMENTERS)}")
     return "photo" if given[0] == "image" else given[0]
 
 
@@ -134,7 +135,7 @@ def _user_guidance(cfg: DictConfig, view: str, photo: np.ndarray):
     from garmentnet.infer.image_io import load_image
 
     seg = cfg.segment
-    if seg.name == "auto":
+    if seg.name in ("auto", "grabcut"):
         return None
     key = seg.name if view == "front" else f"back_{seg.name}"
     value = seg.get(key)
@@ -154,16 +155,29 @@ def _user_guidance(cfg: DictConfig, view: str, photo: np.ndarray):
     return scribbles
 
 
-def _segment(cfg: DictConfig, photo: np.ndarray, guidance, what: str) -> np.ndarray:
-    from garmentnet.segment import SegmentationError, segment_auto, segment_mask, segment_scribbles
+def _segment(cfg: DictConfig, photo: np.ndarray, guidance, what: str, garment: str, notes: list):
+    """The garment mask of one photo by ``cfg.segment`` (auto: the parser; its warnings go to
+    ``notes``, and so into predict.json)."""
+    from garmentnet.segment import (
+        SegmentationError,
+        segment_auto,
+        segment_mask,
+        segment_person,
+        segment_scribbles,
+    )
 
     seg = cfg.segment
+    uniform = dict(border=seg.get("border", 0.03), skin=seg.get("skin", True),
+                   iterations=seg.get("iterations", 5), max_side=seg.get("max_side", 224))  # fmt: skip
     try:
         if seg.name == "auto":
-            return segment_auto(
-                photo, border=seg.border, skin=seg.skin, iterations=seg.iterations,
-                max_side=seg.max_side,
-            )  # fmt: skip
+            mask, found = segment_person(
+                photo, garment, weights=seg.get("weights"), fallback=uniform, what=what
+            )
+            notes += [f"{what}: {n}" for n in found]
+            return mask
+        if seg.name == "grabcut":
+            return segment_auto(photo, **uniform)
         if seg.name == "scribbles":
             return segment_scribbles(
                 photo, guidance, iterations=seg.iterations, max_side=seg.max_side
@@ -227,7 +241,30 @@ def _check_predictor(cfg: DictConfig, kind: str, predictor, num_photos: int, bod
         )
 
 
-def _write_outputs(cfg, kind, out, predictor, result, photos, masks, body, fps, timings, started):
+def _segment_clip(cfg, kind, frames, first_mask, garment, notes) -> list[np.ndarray]:
+    """Every frame's mask: the parser on each frame (auto), else propagated from the first."""
+    from garmentnet.infer.video import segment_sequence
+    from garmentnet.segment import SegmentationError
+
+    if cfg.segment.name == "auto":
+        masks = [first_mask]
+        for t, frame in enumerate(frames[1:], start=1):
+            masks.append(
+                _segment(cfg, frame, None, f"{kind}={cfg.get(kind)} frame {t}", garment, notes)
+            )
+        return masks
+    try:
+        return segment_sequence(
+            frames, first_mask, band=cfg.propagation.band, iterations=cfg.propagation.iterations,
+            max_side=cfg.segment.get("max_side", 224),
+        )  # fmt: skip
+    except SegmentationError as err:
+        raise UserError(f"{kind}={cfg.get(kind)}: {err}") from None
+
+
+def _write_outputs(
+    cfg, kind, out, predictor, result, photos, masks, body, fps, timings, started, notes
+):  # fmt: skip
     """Every output file, staged and moved into ``out`` together (nothing half-written)."""
     from garmentnet.infer.export import save_json
 
@@ -240,6 +277,7 @@ def _write_outputs(cfg, kind, out, predictor, result, photos, masks, body, fps, 
         summary = summarize(
             cfg, kind, predictor, result, photos, masks, body, fps, timings, started
         )
+        summary["segmentation_notes"] = notes
         summary["files"] = sorted(str(p) for p in [*stage.files, Path("predict.json")])
         save_json(stage.path("predict.json"), summary)
         stage.commit()
@@ -259,18 +297,11 @@ def _predict(cfg: DictConfig) -> dict:
     out = _out_dir(cfg)
     timings: dict[str, float] = {}
 
-    # cheap checks first: the inputs, the user's strokes/mask, the (first) segmentation; then
-    # the checkpoint; then the rest of a sequence's segmentation (propagation is the slow part)
+    # cheap checks first: the inputs and the user's strokes/mask; then the checkpoint (the
+    # parser needs its garment); then the segmentation (a clip's is the slow part)
     t0 = time.perf_counter()
     names, photos, views, fps = _load_inputs(cfg, kind)
     guidance = [_user_guidance(cfg, v, p) for v, p in zip(views, photos, strict=False)]
-    timings["load"] = ms_since(t0)
-
-    t0 = time.perf_counter()
-    masks = [_segment(cfg, p, g, n) for p, g, n in zip(photos, guidance, names, strict=False)]
-    timings["segmentation"] = ms_since(t0)
-
-    t0 = time.perf_counter()
     predictor = Predictor.load(
         Path(str(cfg.ckpt)).expanduser(), garment=cfg.garment.name if cfg.get("garment") else None,
         device=_device(str(cfg.device), cfg.get("threads")),
@@ -279,21 +310,17 @@ def _predict(cfg: DictConfig) -> dict:
     _preload_writers()
     body_settings = body_spec(cfg)  # once: the checks and the loader read the same mapping
     _check_predictor(cfg, kind, predictor, len(photos), body_settings)
-    timings["load"] += ms_since(t0)
+    timings["load"] = ms_since(t0)
 
+    t0 = time.perf_counter()
+    notes: list[str] = []
+    masks = [
+        _segment(cfg, p, g, n, predictor.garment, notes)
+        for p, g, n in zip(photos, guidance, names, strict=False)
+    ]
     if kind != "photo" and len(photos) > 1:
-        from garmentnet.infer.video import segment_sequence
-        from garmentnet.segment import SegmentationError
-
-        t0 = time.perf_counter()
-        try:
-            masks = segment_sequence(
-                photos, masks[0], band=cfg.propagation.band, iterations=cfg.propagation.iterations,
-                max_side=cfg.segment.get("max_side", 224),
-            )  # fmt: skip
-        except SegmentationError as err:
-            raise UserError(f"{kind}={cfg.get(kind)}: {err}") from None
-        timings["segmentation"] += ms_since(t0)
+        masks = _segment_clip(cfg, kind, photos, masks[0], predictor.garment, notes)
+    timings["segmentation"] = ms_since(t0)
 
     body = None
     if predictor.representation in BODY_REPRESENTATIONS or body_requested(body_settings):
@@ -318,7 +345,7 @@ def _predict(cfg: DictConfig) -> dict:
     timings.update(result.timings_ms)
 
     summary = _write_outputs(
-        cfg, kind, out, predictor, result, photos, masks, body, fps, timings, started
+        cfg, kind, out, predictor, result, photos, masks, body, fps, timings, started, notes
     )
     _log(summary)
     return summary

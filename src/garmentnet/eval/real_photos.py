@@ -1,0 +1,239 @@
+"""The real-photo evaluation: segmentation IoU on CCP's held-out photos, and meshes from them.
+
+    python -m garmentnet.eval.real_photos --ccp CCP_DIR --out docs/real_photos \
+        [--tshirt-ckpt CKPT] [--dress-ckpt CKPT]
+
+On the 48 photos of ``segment/ccp_eval.tsv`` (checked by sha256), for the parser
+(``segment=auto``) and the paper's GrabCut (``segment=grabcut``), per photo:
+
+- ``iou``: the mask against CCP's label of the garment (t-shirt 51, dress 14);
+- ``trousers_in_mask``: the share of the trousers' pixels (jeans, pants, leggings, tights) that
+  the mask takes in (a T-shirt mask must leave them out: ≤ 2 %);
+- ``ms``: the segmentation time at the photo's size, one thread.
+
+With checkpoints, each photo is also reconstructed (the parser's mask, the predictor of
+``predict.py``) and a T-shirt's sleeve angle below its shoulder line is measured
+(``eval.sleeves``). Writes ``segmentation.csv``, ``summary.json`` and ``real_photos.png``
+(photo, mask, mesh front and back) into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from garmentnet.atomic import atomic_path, atomic_write_json, atomic_write_text
+from garmentnet.segment.ccp import eval_photos, read_labels, read_photo, target_mask
+
+__all__ = ["evaluate_segmentation", "main", "summarize"]
+
+TROUSERS = (25, 27, 31, 53)  # CCP: jeans, leggings, pants, tights
+TROUSERS_MAX = 0.02
+EXTRA_LIST = Path(__file__).with_name("real_photos_extra.tsv")
+CLIP_FRAMES, CLIP_STEP = 90, 30  # the clip's stills in the figure: frames 0, 30, 60
+
+
+def _iou(a: np.ndarray, b: np.ndarray) -> float:
+    union = (a | b).sum()
+    return float((a & b).sum() / union) if union else 1.0
+
+
+def _segment(method: str, photo: np.ndarray, garment: str) -> tuple[np.ndarray, list[str]]:
+    from garmentnet.segment import SegmentationError, segment_auto, segment_person
+
+    try:
+        if method == "parser":
+            return segment_person(photo, garment)
+        return segment_auto(photo), []
+    except SegmentationError as err:
+        return np.zeros(photo.shape[:2], bool), [str(err)]
+
+
+def evaluate_segmentation(root, methods=("parser", "grabcut")) -> tuple[list[dict], dict]:
+    """Rows (one per photo and method) and the masks {(id, method): (H, W) bool}."""
+    import torch
+    from tqdm import tqdm
+
+    torch.set_num_threads(1)
+    rows, masks = [], {}
+    for p in tqdm(eval_photos(root), desc="real photos", unit="photo"):
+        photo, labels = read_photo(root, p.id), read_labels(root, p.id)
+        truth = target_mask(labels, p.garment)
+        trousers = np.isin(labels, TROUSERS)
+        for method in methods:
+            t0 = time.perf_counter()
+            mask, notes = _segment(method, photo, p.garment)
+            ms = 1e3 * (time.perf_counter() - t0)
+            masks[p.id, method] = mask
+            rows.append({
+                "id": p.id, "group": p.group, "garment": p.garment, "method": method,
+                "iou": round(_iou(mask, truth), 4),
+                "trousers_in_mask": round(float((mask & trousers).sum() / max(trousers.sum(), 1)), 4)
+                if trousers.any() else "",
+                "ms": round(ms, 1), "notes": " | ".join(notes),
+            })  # fmt: skip
+    return rows, masks
+
+
+def summarize(rows: list[dict]) -> dict:
+    """Per method: mean and minimum IoU (all, per group), photos with trousers in the mask."""
+    out = {}
+    for method in sorted({r["method"] for r in rows}):
+        mine = [r for r in rows if r["method"] == method]
+        ious = np.array([r["iou"] for r in mine])
+        tee = [r for r in mine if r["garment"] == "tshirt" and r["trousers_in_mask"] != ""]
+        out[method] = {
+            "photos": len(mine), "mean_iou": round(float(ious.mean()), 4),
+            "min_iou": round(float(ious.min()), 4), "under_0.6": int((ious < 0.6).sum()),
+            "per_group": {g: round(float(np.mean([r["iou"] for r in mine if r["group"] == g])), 4)
+                          for g in sorted({r["group"] for r in mine})},
+            "tshirt_photos_with_trousers": len(tee),
+            "trousers_in_mask_over_2pct": sum(r["trousers_in_mask"] > TROUSERS_MAX for r in tee),
+            "median_ms": round(float(np.median([r["ms"] for r in mine])), 1),
+        }  # fmt: skip
+    return out
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(path, buf.getvalue())
+
+
+def extra_photos(folder) -> list[dict]:
+    """The labelled-less real photos of ``real_photos_extra.tsv`` under ``folder`` (checked by
+    sha256): name, group (its ``shows`` text), the (H, W, 3) uint8 photo."""
+    import hashlib
+
+    from garmentnet.infer.image_io import load_image, load_video
+    from garmentnet.segment.ccp import CCPError
+
+    with EXTRA_LIST.open() as f:
+        rows = list(csv.DictReader((ln for ln in f if not ln.startswith("#")), delimiter="\t"))
+    out = []
+    for r in rows:
+        path = Path(folder) / r["folder"] / r["path"]
+        if not path.is_file():
+            raise CCPError(f"{path}: missing (bash scripts/fetch_real_photos.sh {folder})")
+        if hashlib.sha256(path.read_bytes()).hexdigest() != r["sha256"]:
+            raise CCPError(f"{path}: sha256 differs from real_photos_extra.tsv")
+        frame = int(r["frame"])
+        if r["name"] == "clip":
+            frames = load_video(path, max_frames=CLIP_FRAMES)[0][::CLIP_STEP]
+            out += [{"name": f"clip_{i * CLIP_STEP}", "shows": r["shows"], "photo": f}
+                    for i, f in enumerate(frames)]  # fmt: skip
+            continue
+        photo = load_video(path, max_frames=frame + 1)[0][frame] if frame >= 0 else load_image(path)
+        out.append({"name": r["name"], "shows": r["shows"], "photo": photo})
+    return out
+
+
+def reconstruct(items: list[dict], ckpts: dict[str, str]) -> list[dict]:
+    """Each item (id, garment, photo, mask) with a checkpoint for its garment gets its mesh and
+    (T-shirt) the sleeve angle below the shoulder line."""
+    from garmentnet.eval.sleeves import mean_sleeve_angle, sleeve_loops
+    from garmentnet.infer.predictor import Predictor
+
+    predictors = {g: Predictor.load(c, garment=g, threads=1) for g, c in ckpts.items() if c}
+    out = []
+    for item in items:
+        if item["garment"] not in predictors or not item["mask"].any():
+            continue
+        pred = predictors[item["garment"]]
+        verts = pred.run([[item["photo"]]], [[item["mask"]]]).vertices[0]
+        angle = None
+        if item["garment"] == "tshirt":
+            loops = sleeve_loops(pred.template_vertices, pred.faces)
+            angle = round(float(mean_sleeve_angle(verts, loops)), 2)
+        out.append(item | {"vertices": verts, "faces": pred.faces, "sleeve_angle": angle})
+    return out
+
+
+def figure(meshes: list[dict], path: Path, size: int = 160, cols: int = 4) -> None:
+    """Rows of photo | parser mask | mesh front | mesh back, ``cols`` photos a row."""
+    import imageio.v3 as iio
+
+    from garmentnet.infer.preview import GARMENT_RGB, _overlay, panel, render_mesh
+
+    rows = []
+    for m in meshes:
+        photo = m["photo"]
+        cells = [panel(photo, size), panel(_overlay(photo, m["mask"]), size)]
+        for view in ("front", "back"):
+            cells.append(
+                render_mesh([(m["vertices"], m["faces"], GARMENT_RGB)], view=view, size=size)
+            )
+        rows.append(np.concatenate(cells, axis=1))
+    while len(rows) % cols:
+        rows.append(np.full_like(rows[0], 255))
+    sheet = np.concatenate(
+        [np.concatenate(rows[i : i + cols], axis=1) for i in range(0, len(rows), cols)], axis=0
+    )
+    with atomic_path(path) as tmp:
+        iio.imwrite(tmp, sheet)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from garmentnet.cli import one_line_errors
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ccp", required=True, help="Clothing Co-Parsing folder")
+    ap.add_argument("--out", default="docs/real_photos")
+    ap.add_argument("--tshirt-ckpt")
+    ap.add_argument("--dress-ckpt")
+    ap.add_argument("--extra", help="the folder of scripts/fetch_real_photos.sh")
+    ap.add_argument("--check", action="store_true", help="only check the CCP folder's files")
+    a = ap.parse_args(argv)
+    return one_line_errors(_run)(a)
+
+
+def _run(a) -> int:
+    out = Path(a.out)
+    checked = eval_photos(a.ccp)  # checks every file's sha256 first
+    extra = extra_photos(a.extra) if a.extra else []
+    if a.check:
+        print(f"{a.ccp}: the {len(checked)} evaluation photos and labels match their sha256")
+        return 0
+    rows, masks = evaluate_segmentation(a.ccp)
+    summary = {"segmentation": summarize(rows)}
+    _write_csv(out / "segmentation.csv", rows)
+    if a.tshirt_ckpt or a.dress_ckpt:
+        items = [{"id": p.id, "group": p.group, "garment": p.garment, "photo": read_photo(a.ccp, p.id),
+                  "mask": masks[p.id, "parser"]} for p in checked]  # fmt: skip
+        for e in extra:
+            mask, notes = _segment("parser", e["photo"], "tshirt")
+            items.append({"id": e["name"], "group": e["name"], "garment": "tshirt",
+                          "photo": e["photo"], "mask": mask, "notes": notes})  # fmt: skip
+        meshes = reconstruct(items, {"tshirt": a.tshirt_ckpt, "dress": a.dress_ckpt})
+        figure([m for m in meshes if m["garment"] == "tshirt"], out / "real_photos_tshirt.png")
+        figure([m for m in meshes if m["garment"] == "dress"], out / "real_photos_dress.png")
+        summary["sleeve_angle"] = sleeve_groups(meshes)
+        summary["extra_notes"] = {i["id"]: i.get("notes", []) for i in items if "notes" in i}
+    atomic_write_json(out / "summary.json", summary)
+    print(json.dumps({k: summary[k] for k in summary if k != "sleeve_angle"}, indent=1))
+    return 0
+
+
+def sleeve_groups(meshes: list[dict]) -> dict:
+    """Sleeve angles per photo, and the means of the arms-hanging and arms-raised groups (CCP's
+    T-shirt photos are all arms hanging; the extra set's arms_raised photo is the other)."""
+    angles = {m["id"]: m["sleeve_angle"] for m in meshes if m["sleeve_angle"] is not None}
+    hanging = [v for k, v in angles.items() if k[0].isdigit() or k in ("two_children", "back_view")]
+    raised = [v for k, v in angles.items() if k == "arms_raised"]
+    return {"per_photo": angles,
+            "arms_hanging_mean": round(float(np.mean(hanging)), 2) if hanging else None,
+            "arms_hanging_photos": len(hanging),
+            "arms_raised_mean": round(float(np.mean(raised)), 2) if raised else None,
+            "arms_raised_photos": len(raised)}  # fmt: skip
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,222 @@
+"""Train the human parser (``parser_net.HumanParser``) on CCP's labelled photos.
+
+    python -m garmentnet.segment.parser_train --ccp CCP_DIR [--out parser.pt] [--epochs 40]
+
+CCP_DIR is a Clothing Co-Parsing folder (``photos/``, ``annotations/pixel-level/``). The 48
+photos of the evaluation subset (``ccp_eval.tsv``) are held out; 40 more are the validation set
+that picks the best epoch. The weights are written in float16 (``parser.pt``, < 1 MB) with the
+class names and input size, loadable with ``torch.load(weights_only=True)``.
+
+Augmentation (kornia, on the batch): a random similarity transform (scale 0.55–1.8, shift
+±15 %, ±10°) so the parser meets people smaller, larger (upper-body shots) and off-centre, as in
+photos that are not CCP's full-length street shots; mirror; colour jitter; blur. A plain PyTorch loop: one model, one
+loss and one metric need none of Lightning's machinery, and the loop runs where Lightning is
+not installed (the parser is a dependency of ``predict.py``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from garmentnet.atomic import atomic_path, atomic_write_json
+from garmentnet.segment.ccp import (
+    PARSER_CLASSES,
+    annotated_ids,
+    eval_photos,
+    fold_labels,
+    read_labels,
+    read_photo,
+)
+from garmentnet.segment.parser_net import INPUT_SIZE, HumanParser
+
+__all__ = ["load_split", "train_parser", "class_iou"]
+
+STORE_SIZE = (320, 200)  # (H, W) stored arrays; crops and scales are drawn from these
+
+
+def load_split(root, ids, size=STORE_SIZE) -> tuple[np.ndarray, np.ndarray]:
+    """Photos (N, H, W, 3) uint8 and parser labels (N, H, W) uint8 at ``size``."""
+    from tqdm import tqdm
+
+    h, w = size
+    photos, labels = np.zeros((len(ids), h, w, 3), np.uint8), np.zeros((len(ids), h, w), np.uint8)
+    for i, pid in enumerate(tqdm(ids, desc="reading CCP", unit="photo", leave=False)):
+        photos[i] = cv2.resize(read_photo(root, pid), (w, h), interpolation=cv2.INTER_AREA)
+        lab = fold_labels(read_labels(root, pid))
+        labels[i] = cv2.resize(lab, (w, h), interpolation=cv2.INTER_NEAREST)
+    return photos, labels
+
+
+def augment(images: torch.Tensor, labels: torch.Tensor, generator: torch.Generator):
+    """(B, 3, H, W) float, (B, H, W) long at STORE_SIZE -> both at INPUT_SIZE, augmented."""
+    import kornia.augmentation as K
+
+    b = images.shape[0]
+    geo = K.RandomAffine(
+        degrees=10, translate=(0.15, 0.15), scale=(0.55, 1.8), p=1.0, padding_mode="zeros"
+    )
+    params = geo.forward_parameters(images.shape)
+    flip = torch.rand(b, generator=generator) < 0.5
+    images = geo(images, params=params)
+    onehot = F.one_hot(labels, len(PARSER_CLASSES)).permute(0, 3, 1, 2).float()
+    onehot = geo(onehot, params=params)
+    onehot[:, 0] += (onehot.sum(1) < 0.5).float()  # what the warp brought in is background
+    images[flip], onehot[flip] = images[flip].flip(-1), onehot[flip].flip(-1)
+    images = K.ColorJitter(0.3, 0.3, 0.3, 0.05, p=0.9)(images)
+    images = K.RandomGaussianBlur((5, 5), (0.1, 1.2), p=0.3)(images)
+    images = F.interpolate(images, size=INPUT_SIZE, mode="bilinear", align_corners=False)
+    onehot = F.interpolate(onehot, size=INPUT_SIZE, mode="bilinear", align_corners=False)
+    return images.clamp(0, 1), onehot.argmax(1)
+
+
+def to_tensors(photos: np.ndarray, labels: np.ndarray):
+    images = torch.from_numpy(photos).permute(0, 3, 1, 2).float() / 255.0
+    return images, torch.from_numpy(labels).long()
+
+
+def class_iou(pred: torch.Tensor, labels: torch.Tensor, classes: int) -> np.ndarray:
+    """Per-class IoU (C,) of integer maps of the same shape (NaN where a class is absent)."""
+    ious = np.full(classes, np.nan)
+    for c in range(classes):
+        p, t = pred == c, labels == c
+        union = (p | t).sum().item()
+        if union:
+            ious[c] = (p & t).sum().item() / union
+    return ious
+
+
+@torch.no_grad()
+def predict_batches(net, images: torch.Tensor, batch: int = 32) -> torch.Tensor:
+    net.eval()
+    out = []
+    for i in range(0, len(images), batch):
+        x = F.interpolate(images[i : i + batch], size=INPUT_SIZE, mode="bilinear")
+        out.append(net(x).argmax(1))
+    return torch.cat(out)
+
+
+def train_parser(
+    root, out, *, epochs: int = 40, batch: int = 16, lr: float = 3e-3, val_count: int = 40,
+    seed: int = 0, threads: int | None = None, init: str | None = None,
+    renders: tuple[tuple[str, int], ...] = (),
+) -> dict:  # fmt: skip
+    """Train on CCP minus the evaluation subset; write the best epoch's weights to ``out``.
+    ``init``: start from these parser weights (a second, warm-restarted schedule).
+    ``renders``: (dataset root, count) pairs: that many full-body renders of each generated
+    dataset's samples (``segment.synthetic``) join the training photos."""
+    from tqdm import tqdm
+
+    torch.manual_seed(seed)
+    if threads:
+        torch.set_num_threads(threads)
+    held_out = {p.id for p in eval_photos()}
+    pool = [i for i in annotated_ids(root) if i not in held_out]
+    rng = np.random.default_rng(seed)
+    rng.shuffle(pool)
+    val_ids, train_ids = sorted(pool[:val_count]), sorted(pool[val_count:])
+    photos, labels = load_split(root, train_ids)
+    if renders:
+        from garmentnet.segment.synthetic import render_parsing_samples
+
+        extra = [
+            render_parsing_samples(r, count=n, seed=seed + i) for i, (r, n) in enumerate(renders)
+        ]
+        photos = np.concatenate([photos, *(e[0] for e in extra)])
+        labels = np.concatenate([labels, *(e[1] for e in extra)])
+    train_x, train_y = to_tensors(photos, labels)
+    val_x, val_y = to_tensors(*load_split(root, val_ids))
+    val_y = F.interpolate(val_y[:, None].float(), size=INPUT_SIZE, mode="nearest")[:, 0].long()
+
+    net = HumanParser()
+    if init:
+        payload = torch.load(init, map_location="cpu", weights_only=True)
+        net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
+    n_train = len(train_x)
+    steps = epochs * (n_train // batch)
+    opt = torch.optim.AdamW(net.parameters(), lr=lr, weight_decay=1e-4)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=lr, total_steps=steps, pct_start=0.1)
+    weight = torch.tensor([1.0, 2.0, 2.0, 1.5, 1.0, 1.0, 1.0])  # the garments and what borders them
+    gen = torch.Generator().manual_seed(seed)
+    history, best = [], -1.0
+    t0 = time.perf_counter()
+    for epoch in range(epochs):
+        net.train()
+        order = torch.randperm(n_train, generator=gen)
+        losses = []
+        bar = tqdm(range(n_train // batch), desc=f"epoch {epoch + 1}/{epochs}", leave=False)
+        for k in bar:
+            idx = order[k * batch : (k + 1) * batch]
+            x, y = augment(train_x[idx], train_y[idx], gen)
+            loss = F.cross_entropy(net(x), y, weight=weight)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            sched.step()
+            losses.append(loss.item())
+            bar.set_postfix(loss=f"{np.mean(losses[-20:]):.3f}")
+        ious = class_iou(predict_batches(net, val_x), val_y, len(PARSER_CLASSES))
+        garment = float(np.nanmean(ious[[1, 2]]))
+        history.append({"epoch": epoch + 1, "loss": float(np.mean(losses)),
+                        "val_iou": dict(zip(PARSER_CLASSES, np.round(ious, 4).tolist(), strict=True)),
+                        "val_garment_iou": garment, "seconds": time.perf_counter() - t0})  # fmt: skip
+        print(f"epoch {epoch + 1}: loss {np.mean(losses):.3f}, val IoU upper {ious[1]:.3f} "
+              f"dress {ious[2]:.3f} lower {ious[3]:.3f} skin {ious[4]:.3f}", flush=True)  # fmt: skip
+        if garment > best:
+            best = garment
+            save_parser(net, out, meta={"epoch": epoch + 1, "val_garment_iou": garment})
+    log = {"train": len(train_ids), "renders": [list(r) for r in renders], "val": len(val_ids), "epochs": epochs, "batch": batch,
+           "lr": lr, "init": init, "best_val_garment_iou": best, "history": history}  # fmt: skip
+    atomic_write_json(Path(out).with_suffix(".json"), log)
+    return log
+
+
+def save_parser(net: HumanParser, out, meta: dict) -> None:
+    state = {k: v.half() if v.is_floating_point() else v for k, v in net.state_dict().items()}
+    payload = {"state_dict": state, "classes": list(PARSER_CLASSES),
+               "input_size": list(INPUT_SIZE), "meta": meta}  # fmt: skip
+    with atomic_path(out) as tmp:
+        torch.save(payload, tmp)
+
+
+def main(argv=None) -> None:
+    from garmentnet.cli import one_line_errors
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ccp", required=True, help="Clothing Co-Parsing folder")
+    ap.add_argument("--out", default="parser.pt")
+    ap.add_argument("--epochs", type=int, default=40)
+    ap.add_argument("--batch", type=int, default=16)
+    ap.add_argument("--lr", type=float, default=3e-3)
+    ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--init", default=None, help="parser weights to start from")
+    ap.add_argument(
+        "--renders",
+        action="append",
+        default=[],
+        metavar="DATASET:COUNT",
+        help="add COUNT full-body renders of a generated dataset (repeatable)",
+    )
+    a = ap.parse_args(argv)
+    renders = tuple((r.rsplit(":", 1)[0], int(r.rsplit(":", 1)[1])) for r in a.renders)
+    run = one_line_errors(train_parser)
+    run(
+        a.ccp,
+        a.out,
+        epochs=a.epochs,
+        batch=a.batch,
+        lr=a.lr,
+        threads=a.threads,
+        init=a.init,
+        renders=renders,
+    )
+
+
+if __name__ == "__main__":
+    main()

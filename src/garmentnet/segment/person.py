@@ -1,0 +1,200 @@
+"""Garment segmentation in photos of people: the human parser, then the checks a photo needs.
+
+``segment=auto``'s default. The parser (``parser_net.HumanParser``, weights in ``parser.pt``,
+trained on Clothing Co-Parsing by ``parser_train``) labels every pixel as background, upper
+garment, dress, lower garment, skin, hair or other; the garment mask is where the expected
+garment's class wins (T-shirt: "upper"; dress: "dress"). Trousers, legs, arms, face and hair
+are classes of their own, so they stay out of the mask.
+
+Then the photo is checked, as a user would want it to be:
+- **no person** (hardly any skin or hair): the photo is the paper's setting (a garment alone on
+  a uniform backdrop), and :func:`garmentnet.segment.grabcut.segment_auto` cuts it instead;
+- **several people**: a warning, and the person with the most garment pixels is kept;
+- **the garment cut off by the frame**: a warning naming the side (the network will see a
+  partial garment);
+- **no garment of the expected kind**: SegmentationError, naming what the parser did see.
+
+    mask, notes = segment_person(photo, garment="tshirt")   # (H, W) bool, list of warnings
+
+Arrays: photo (H, W, 3) uint8 RGB; masks (H, W) bool.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+
+from garmentnet.segment.ccp import PARSER_CLASSES
+from garmentnet.segment.grabcut import SegmentationError, check_image, require_garment
+from garmentnet.segment.grabcut import segment_auto as segment_uniform
+from garmentnet.segment.parser_net import HumanParser
+
+__all__ = ["GARMENT_CLASS", "Parse", "grid_size", "load_parser", "parse", "segment_person"]
+
+log = logging.getLogger(__name__)
+
+WEIGHTS = Path(__file__).with_name("parser.pt")
+GARMENT_CLASS = {"tshirt": "upper", "dress": "dress"}
+PERSON_MIN = 0.002  # skin + hair below 0.2 % of the photo: no person in it
+SECOND_PERSON = 0.25  # another person region ≥ 25 % of the largest one: several people
+CUT_OFF = 0.08  # garment pixels on a side of the frame ≥ 8 % of the garment's extent there
+
+
+@functools.lru_cache(maxsize=4)
+def load_parser(path: str | Path = WEIGHTS) -> HumanParser:
+    """The parser with its shipped (or given) weights, in eval mode, float32."""
+    path = Path(path)
+    if not path.is_file():
+        raise SegmentationError(f"{path}: the parser's weights are missing (reinstall garmentnet)")
+    payload = torch.load(path, map_location="cpu", weights_only=True)
+    if list(payload.get("classes", [])) != list(PARSER_CLASSES):
+        raise SegmentationError(
+            f"{path}: parser weights for other classes {payload.get('classes')}"
+        )
+    net = HumanParser()
+    net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
+    net.input_size = tuple(payload["input_size"])
+    return net.eval()
+
+
+class Parse:
+    """A parsed photo: class probabilities (C, h, w) on the parser's grid, mapped to the photo."""
+
+    def __init__(self, probs: np.ndarray, box: tuple[int, int, int, int], shape: tuple[int, int]):
+        self.probs, self.box, self.shape = (
+            probs,
+            box,
+            shape,
+        )  # box: the photo in the grid (y0 y1 x0 x1)
+
+    def labels(self) -> np.ndarray:
+        """(h', w') uint8 class ids on the grid, cropped to the photo."""
+        y0, y1, x0, x1 = self.box
+        return self.probs[:, y0:y1, x0:x1].argmax(0).astype(np.uint8)
+
+    def margin(self, cls: int) -> np.ndarray:
+        """(H, W) float32 at the photo's size: p(cls) − max of the other classes (> 0: cls wins)."""
+        y0, y1, x0, x1 = self.box
+        p = self.probs[:, y0:y1, x0:x1]
+        others = np.delete(p, cls, axis=0).max(0)
+        m = np.ascontiguousarray(p[cls] - others, np.float32)
+        return cv2.resize(m, (self.shape[1], self.shape[0]), interpolation=cv2.INTER_LINEAR)
+
+
+def grid_size(h: int, w: int, input_size: tuple[int, int]) -> tuple[int, int]:
+    """The parser's grid (gh, gw) for an h×w photo: people stand upright, so the photo's height
+    maps to the training height (256); the width follows the photo (a multiple of 32, at most
+    twice the height: wider photos are letterboxed), so a landscape photo's people are not
+    shrunk to fit a portrait grid. The network is fully convolutional."""
+    gh = input_size[0]
+    gw = int(np.clip(np.ceil(gh * w / h / 32) * 32, 32, 2 * gh))
+    return gh, gw
+
+
+@torch.no_grad()
+def parse(photo: np.ndarray, net: HumanParser | None = None) -> Parse:
+    """Parse an (H, W, 3) uint8 RGB photo: letterbox it into the grid (black bars, as the
+    training's affine warp pads), run on it and its mirror image, softmax."""
+    net = net or load_parser()
+    h, w = photo.shape[:2]
+    gh, gw = grid_size(h, w, net.input_size)
+    scale = min(gh / h, gw / w)
+    sh, sw = max(1, round(h * scale)), max(1, round(w * scale))
+    y0, x0 = (gh - sh) // 2, (gw - sw) // 2
+    canvas = np.zeros((gh, gw, 3), np.uint8)
+    canvas[y0 : y0 + sh, x0 : x0 + sw] = cv2.resize(photo, (sw, sh), interpolation=cv2.INTER_AREA)
+    x = torch.from_numpy(canvas).permute(2, 0, 1)[None].float() / 255.0
+    # the photo and its mirror image in one batch, averaged: a person's left and right look
+    # alike, and the average removes the parser's left/right bias (measured: docs/real_photos.md)
+    logits = net(torch.cat([x, x.flip(-1)]))
+    probs = (0.5 * (torch.softmax(logits[0], 0) + torch.softmax(logits[1], 0).flip(-1))).numpy()
+    return Parse(probs, (y0, y0 + sh, x0, x0 + sw), (h, w))
+
+
+def _components(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(
+        mask.astype(np.uint8), connectivity=8
+    )
+    return labels, stats[:, cv2.CC_STAT_AREA] if count else np.zeros(1, int)
+
+
+def _one_person(labels: np.ndarray, cls: int, notes: list[str]) -> np.ndarray:
+    """(h', w') bool: the person region to keep (on the grid), with a note when there are several."""
+    person = (labels != 0) & (labels != PARSER_CLASSES.index("other"))  # bags, shoes: no one
+    person = cv2.morphologyEx(person.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
+    comp, areas = _components(person)
+    big = [i for i in range(1, len(areas)) if areas[i] >= SECOND_PERSON * areas[1:].max()]
+    if len(big) <= 1:
+        return np.ones(labels.shape, bool)
+    garment_px = [int(((comp == i) & (labels == cls)).sum()) for i in big]
+    keep = big[int(np.argmax(garment_px))]
+    notes.append(f"{len(big)} people in the photo: segmenting the one with the most garment pixels")
+    return cv2.dilate((comp == keep).astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+
+
+def _cut_off_sides(mask: np.ndarray) -> list[str]:
+    """The sides of the frame the garment runs into (a strip of garment pixels along them)."""
+    ys, xs = np.nonzero(mask)
+    if not len(ys):
+        return []
+    height, width = ys.max() - ys.min() + 1, xs.max() - xs.min() + 1
+    sides = {"top": mask[0].sum() / width, "bottom": mask[-1].sum() / width,
+             "left": mask[:, 0].sum() / height, "right": mask[:, -1].sum() / height}  # fmt: skip
+    return [s for s, f in sides.items() if f >= CUT_OFF]
+
+
+def segment_person(
+    photo,
+    garment: str = "tshirt",
+    *,
+    weights: str | Path | None = None,
+    fallback: dict | None = None,
+    what: str = "image",
+) -> tuple[np.ndarray, list[str]]:
+    """Segment ``garment`` (tshirt | dress) in a photo of a person.
+
+    Returns the (H, W) bool mask and the warnings (also logged). Raises SegmentationError when
+    the photo shows no garment of that kind. A photo without a person goes to GrabCut
+    (``segment_auto(photo, **fallback)``). ``weights``: the parser's (default: shipped).
+    """
+    photo = check_image(photo, what)
+    if garment not in GARMENT_CLASS:
+        raise SegmentationError(
+            f"garment={garment}: the parser segments {', '.join(GARMENT_CLASS)}"
+        )
+    cls = PARSER_CLASSES.index(GARMENT_CLASS[garment])
+    result = parse(photo, load_parser(weights or WEIGHTS))
+    labels = result.labels()
+    notes: list[str] = []
+    skin_hair = np.isin(labels, [PARSER_CLASSES.index("skin"), PARSER_CLASSES.index("hair")])
+    if skin_hair.mean() < PERSON_MIN:
+        notes.append(
+            "no person found: segmenting it as a garment on a uniform background (GrabCut)"
+        )
+        log.warning("%s: %s", what, notes[-1])
+        return segment_uniform(photo, **(fallback or {})), notes
+    keep = _one_person(labels, cls, notes)
+    keep = cv2.resize(keep.astype(np.uint8), (photo.shape[1], photo.shape[0])) > 0
+    mask = (result.margin(cls) > 0) & keep
+    comp, areas = _components(mask)
+    if len(areas) > 1:  # the garment and the pieces a strap or long hair cut off it
+        mask = np.isin(comp, [i for i in range(1, len(areas)) if areas[i] >= 0.1 * areas[1:].max()])
+    if mask.mean() < 0.002:
+        seen = np.bincount(labels.ravel(), minlength=len(PARSER_CLASSES)) / labels.size
+        found = ", ".join(
+            f"{PARSER_CLASSES[c]} {100 * seen[c]:.0f} %" for c in np.argsort(-seen)[:3]
+        )
+        raise SegmentationError(f"{what}: no {garment} found (the parser sees {found})")
+    sides = _cut_off_sides(mask)
+    if sides:
+        notes.append(
+            f"the {garment} runs off the frame ({', '.join(sides)}): the network sees part of it"
+        )
+    for note in notes:
+        log.warning("%s: %s", what, note)
+    return require_garment(mask, what), notes

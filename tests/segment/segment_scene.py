@@ -1,0 +1,127 @@
+"""The segmentation tests' scene: anny's rest body in a T-shirt-like mesh (and, for the photo
+parser, trousers), rendered by Mitsuba with its exact garment mask. Imported by the tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mi = pytest.importorskip("mitsuba")
+anny = pytest.importorskip("anny")
+trimesh = pytest.importorskip("trimesh")
+
+SKIN, BLUE, RED, GREEN = (0.8, 0.55, 0.42), (0.1, 0.25, 0.7), (0.7, 0.1, 0.08), (0.15, 0.5, 0.2)
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / max(1, (a | b).sum()))
+
+
+@pytest.fixture(scope="module")
+def scene_dir(tmp_path_factory):
+    """PLY files of the anny rest body and a garment-like mesh on it."""
+    from garmentnet.geometry.proximity import body_vertex_normals
+
+    model = anny.Anny(rig="cmu_mb")
+    bv = model(phenotype_kwargs={"gender": 0.0, "age": 0.7})["vertices"][0].detach().numpy()
+    bv = bv.astype(np.float64)
+    bf = model.get_triangular_faces().numpy().astype(np.int64)
+    x, z = np.abs(bv[:, 0]), bv[:, 2]
+    # torso from the hips to the neck, plus the upper arms (short sleeves)
+    keep = (z > 0.0) & (z < 0.56) & ((x < 0.19) | (z > 0.36))
+    shirt = trimesh.Trimesh(bv + 0.008 * body_vertex_normals(bv, bf), bf[keep[bf].all(1)])
+    shirt = max(shirt.split(only_watertight=False), key=lambda c: len(c.faces))
+    out = tmp_path_factory.mktemp("segment_scene")
+    trimesh.Trimesh(bv, bf, process=False).export(out / "body.ply")
+    shirt.export(out / "garment.ply")
+    # trousers: the hips and legs, offset like the shirt (the hands hang beside them, outside)
+    legs = (z < 0.03) & (z > -0.86) & (x < 0.2)
+    pants = trimesh.Trimesh(bv + 0.008 * body_vertex_normals(bv, bf), bf[legs[bf].all(1)])
+    pants = max(pants.split(only_watertight=False), key=lambda c: len(c.faces))
+    pants.export(out / "trousers.ply")
+    return out
+
+
+def render(
+    scene_dir, *, res=128, spp=16, yaw=0.0, shift=0.0, garment=BLUE, clutter=None, trousers=None,
+    mask_of="garment", body=True,
+):
+    """(rgb (res, res, 3) uint8 sRGB, mask (res, res) bool) of the dressed body."""
+    mi.set_variant("scalar_rgb")
+    T = mi.ScalarTransform4f
+    pose = T().translate([shift, 0.0, 0.0]).rotate([0, 0, 1], yaw)
+
+    def rgb(c):
+        return {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(c)}}
+
+    def scene(mask: bool):
+        black = rgb((0, 0, 0))
+        back = rgb((0.85, 0.85, 0.82))
+        if clutter is not None:
+            back = {
+                "type": "diffuse",
+                "reflectance": {
+                    "type": "bitmap",
+                    "bitmap": mi.Bitmap(clutter),
+                    "filter_type": "nearest",
+                },
+            }
+        d = {
+            "type": "scene",
+            "integrator": {"type": "path", "max_depth": 1} if mask else {"type": "direct"},
+            "sensor": {
+                "type": "perspective",
+                "fov": 28,
+                "to_world": T().look_at(origin=[0, -2.2, 0.32], target=[0, 0, 0.3], up=[0, 0, 1]),
+                "film": {
+                    "type": "hdrfilm",
+                    "width": res,
+                    "height": res,
+                    "rfilter": {"type": "box"},
+                },
+                "sampler": {"type": "independent", "sample_count": spp},
+            },
+            "body": {
+                "type": "ply",
+                "filename": str(scene_dir / "body.ply"),
+                "to_world": pose,
+                "bsdf": black if mask else rgb(SKIN),
+            },
+            "garment": {
+                "type": "ply",
+                "filename": str(scene_dir / "garment.ply"),
+                "to_world": pose,
+                "bsdf": black if mask else rgb(garment),
+            },
+            "back": {
+                "type": "rectangle",
+                "bsdf": black if mask else back,
+                "to_world": T().translate([0, 0.6, 0.3]).rotate([1, 0, 0], 90).scale(1.5),
+            },
+        }
+        if not body:
+            del d["body"]
+        if trousers is not None:
+            d["trousers"] = {
+                "type": "ply",
+                "filename": str(scene_dir / "trousers.ply"),
+                "to_world": pose,
+                "bsdf": black if mask else rgb(trousers),
+            }
+        if mask:
+            d[mask_of]["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": 1.0}}
+        else:
+            d["ambient"] = {"type": "constant", "radiance": {"type": "rgb", "value": 0.35}}
+            d["key"] = {
+                "type": "directional",
+                "direction": [0.3, 1.0, -0.4],
+                "irradiance": {"type": "rgb", "value": 2.2},
+            }
+        return mi.load_dict(d)
+
+    img = np.asarray(mi.render(scene(False)))[..., :3]
+    cover = np.asarray(mi.render(scene(True)))[..., 0]
+    srgb = (np.clip(img, 0, 1) ** (1 / 2.2) * 255 + 0.5).astype(np.uint8)
+    return srgb, cover >= 0.5
+
+
