@@ -8,3 +8,7 @@ yaw_deg: 30           # front/back cameras on the pelvis normal, +-yaw and +-pit
 pitch_deg: 10
 image_size: 64
 pad: 5
+randomize: true       # appearance draws per sample (synth/render/appearance.py): a textured garment
+                      # (stripes, a print, both, or plain; a fabric weave), a skin tone, sun or an
+                      # indoor ceiling light; stored in the dataset's `appearance` array. false:
+                      # the paper's look (flat colour, one skin tone, sun and sky)

@@ -53,3 +53,16 @@ def test_augment_brings_the_on_device_batches_it_runs_on():
 
     assert GarmentDataModule(root="unused", augment=True).on_device
     assert not GarmentDataModule(root="unused").on_device
+
+
+def test_camera_degradations_blur_noise_jpeg_inside_the_mask():
+    images, masks = _batch()
+    smooth = torch.full_like(images, 0.5) * masks[:, :, None]  # a flat garment: blur keeps it,
+    aug = DeviceAugment(color=False, degrees=0, translate=0, scale=(1, 1), p_degrade=1.0)
+    out = aug(smooth, masks)  # noise and JPEG do not
+    assert out.shape == smooth.shape and 0 <= out.min() and out.max() <= 1
+    assert (out[~masks[:, :, None].expand_as(out)] == 0).all()  # background exactly zero
+    inside = out[masks[:, :, None].expand_as(out)]
+    assert 0.001 < inside.std() < 0.1 and abs(inside.mean() - 0.5) < 0.05
+    off = DeviceAugment(color=False, degrees=0, translate=0, scale=(1, 1), p_degrade=0.0)
+    assert torch.equal(off(smooth, masks), smooth)

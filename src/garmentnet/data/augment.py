@@ -11,7 +11,9 @@ view of every training batch gets, independently:
   HSV round trip dominating);
 - a small affine jitter (rotation, translation, scale) of image and mask together with kornia's
   ``warp_affine`` — the crop's own noise (the paper's 5 px padded crop moves with the
-  silhouette's extent).
+  silhouette's extent);
+- camera degradations (``p_degrade`` per view): a Gaussian blur, sensor noise and JPEG
+  compression (kornia), so the network meets the blur and block artefacts of real photos.
 
 Mask-aware: the jittered image is multiplied by the (warped, re-binarised) garment mask, so
 the background stays exactly zero, as in every real input (``crop_resize`` zeroes it).
@@ -40,7 +42,8 @@ class DeviceAugment(nn.Module):
         degrees: max rotation (degrees); translate: max shift (fraction of the side);
         scale: (min, max) scale of the affine jitter. ``degrees = translate = 0`` and
         ``scale = (1, 1)`` switch the affine part off.
-        p_color, p_affine: probability of each transform per view.
+        p_color, p_affine, p_degrade: probability of each transform per view.
+        blur: max Gaussian sigma (px); noise: max noise std; jpeg: (min, max) JPEG quality.
         color: apply the colour jitter.
         silhouette: the input is a mask repeated ×3: only the affine jitter, and the output is
             the re-binarised warped mask (no interpolated grey edges).
@@ -58,10 +61,17 @@ class DeviceAugment(nn.Module):
         scale: tuple[float, float] = (0.95, 1.05),
         p_color: float = 0.8,
         p_affine: float = 0.8,
+        p_degrade: float = 0.5,
+        blur: float = 1.0,
+        noise: float = 0.03,
+        jpeg: tuple[float, float] = (40.0, 95.0),
         color: bool = True,
         silhouette: bool = False,
     ) -> None:
         super().__init__()
+        self.p_degrade, self.blur, self.noise = float(p_degrade), float(blur), float(noise)
+        self.jpeg = tuple(float(q) for q in jpeg)
+        self.degrade = self.p_degrade > 0 and not silhouette
 
         self.silhouette = bool(silhouette)
         self.brightness, self.contrast = float(brightness), float(contrast)
@@ -112,6 +122,24 @@ class DeviceAugment(nn.Module):
         mat[:, :, 2] += shift * on[:, None]
         return warp_affine(x, mat, (h, w), mode="bilinear", padding_mode="zeros")
 
+    def _degrade(self, x: torch.Tensor) -> torch.Tensor:
+        import kornia.augmentation as K
+
+        n = len(x)
+        on = torch.rand(n, device=x.device) < self.p_degrade
+        if not on.any():
+            return x
+        y = x[on]
+        if self.blur > 0:
+            y = K.RandomGaussianBlur((5, 5), (0.1, self.blur), p=1.0)(y)
+        if self.noise > 0:
+            y = y + torch.randn_like(y) * torch.rand(len(y), 1, 1, 1, device=y.device) * self.noise
+        if self.jpeg[1] > 0:
+            y = K.RandomJPEG(jpeg_quality=self.jpeg, p=1.0)(y.clamp(0, 1))
+        x = x.clone()
+        x[on] = y.clamp(0, 1).to(x.dtype)
+        return x
+
     @torch.no_grad()
     def forward(self, images: torch.Tensor, masks: torch.Tensor | None = None) -> torch.Tensor:
         b, s, c, h, w = images.shape
@@ -120,6 +148,8 @@ class DeviceAugment(nn.Module):
         m = m.to(x.dtype)
         if self.color and c == 3:
             x = self._color(x, m)
+        if self.degrade and c == 3:
+            x = self._degrade(x)
         if self.affine:
             both = self._warp(torch.cat([x, m], dim=1))  # one transform for image and mask
             x, m = both[:, :c], (both[:, c:] > 0.5).to(x.dtype)

@@ -61,7 +61,17 @@ ARRAY_SPEC: dict[str, tuple[str, tuple]] = {
     "body_id": ("int32", ()),
     "motion_id": ("int32", ()),
 }
+# arrays a dataset may hold; datasets written before one existed lack it (readers check)
+OPTIONAL_SPEC: dict[str, tuple[str, tuple]] = {
+    "appearance": ("int32", ("V", 4)),  # synth.render.appearance.APPEARANCE_FIELDS per view
+}
 TEMPLATE_KEYS = ("vertices", "faces", "body_vertices", "body_faces")
+
+
+def specs_present(names) -> dict[str, tuple[str, tuple]]:
+    """The required arrays' specs and those of the optional arrays among ``names``."""
+    names = set(names)
+    return ARRAY_SPEC | {k: v for k, v in OPTIONAL_SPEC.items() if k in names}
 
 
 class DatasetError(GarmentnetError):
@@ -187,6 +197,9 @@ def open_dataset(root: str | os.PathLike) -> Dataset:
         if missing:
             raise DatasetError(f"{root / SHARDS / missing[0]}: array {name!r} missing")
         arrays[name] = ShardedArray([g[name] for g in groups])
+    for name in OPTIONAL_SPEC:
+        if all(name in g for g in groups):
+            arrays[name] = ShardedArray([g[name] for g in groups])
     return Dataset(root=root, manifest=manifest, template=template, arrays=arrays)
 
 
@@ -228,7 +241,7 @@ def validate(root: str | os.PathLike, *, checksums: bool = True) -> Dataset:
         group = _open_zarr_group(path, "r")
         size = int(shard["num_samples"])
         total += size
-        for name, (dtype, trailing) in ARRAY_SPEC.items():
+        for name, (dtype, trailing) in specs_present(group.array_keys()).items():
             arr = group[name]
             expect = (size, *_resolve_shape(trailing, dims))
             if tuple(arr.shape) != expect:

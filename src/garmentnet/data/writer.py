@@ -19,7 +19,6 @@ import numpy as np
 
 from garmentnet.atomic import atomic_path, atomic_write_json
 from garmentnet.data.format import (
-    ARRAY_SPEC,
     FORMAT_VERSION,
     IMAGE_SIZE,
     MANIFEST,
@@ -34,6 +33,7 @@ from garmentnet.data.format import (
     array_checksum,
     faces_hash,
     load_template,
+    specs_present,
 )
 
 
@@ -151,7 +151,8 @@ class DatasetWriter:
         )
         dims = {"V": views, "n": n, "nb": nb}
         size = None
-        for name, (_, trailing) in ARRAY_SPEC.items():
+        specs = specs_present(arrays)
+        for name, (_, trailing) in specs.items():
             if name not in arrays:
                 raise DatasetError(f"shard {shard_id}: array {name!r} missing")
             arr = np.asarray(arrays[name])
@@ -169,7 +170,7 @@ class DatasetWriter:
         with atomic_path(final, mkdir=False) as tmp:
             group = _open_zarr_group(tmp, "w")
             checksums = {}
-            for name, (dtype, _) in ARRAY_SPEC.items():
+            for name, (dtype, _) in specs.items():
                 data = np.ascontiguousarray(np.asarray(arrays[name]).astype(dtype, copy=False))
                 chunks = (min(64, size), *data.shape[1:])
                 zarr_arr = group.create_array(

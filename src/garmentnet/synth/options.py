@@ -90,6 +90,7 @@ class RenderOptions:
     pitch_deg: float = 10.0
     image_size: int = 64
     pad: int = 5
+    randomize: bool = True
 
 
 @dataclass(frozen=True)

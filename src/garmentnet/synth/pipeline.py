@@ -30,6 +30,7 @@ from garmentnet.synth.garment.template import GarmentTemplate, load_template
 from garmentnet.synth.motion.files import load_motion_file
 from garmentnet.synth.options import GeneratorOptions, MotionOptions
 from garmentnet.synth.render import mitsuba as render_lib
+from garmentnet.synth.render.appearance import sample_appearance, template_uv
 
 log = logging.getLogger(__name__)
 MIN_MASK_FRACTION = 0.02  # of the rendered frame: below this the garment is out of view
@@ -114,6 +115,8 @@ class Generator:
         gender = cfg.body.gender
         self.reference_body = body_lib.make_body(body_lib.reference_phenotype(gender))
         self.template: GarmentTemplate = load_template(cfg.garment.template, self.reference_body)
+        # the garment's texture coordinates (render.randomize: textured garments)
+        self.uv = template_uv(self.template.vertices) if cfg.render.randomize else None
         if cfg.body.mesh is not None:
             self.bodies = [load_body_mesh(cfg.body.mesh, cfg.body.skeleton)]
         else:
@@ -278,6 +281,7 @@ class Generator:
         )
         light = render_lib.sample_light(rng)
         color = render_lib.sample_color(rng)
+        appearance = sample_appearance(rng, len(cameras), r.randomize)
         rgb, mask = render_lib.render_views(
             garment_w,
             self.template.faces,
@@ -290,6 +294,8 @@ class Generator:
             spp=r.spp,
             variant=r.variant,
             seed=int(rng.integers(2**31)),
+            uv=self.uv,
+            appearance=appearance[0],
         )
         if (mask.reshape(len(mask), -1).mean(1) < MIN_MASK_FRACTION).any():
             return None
@@ -311,4 +317,5 @@ class Generator:
             "light": np.repeat(np.asarray(light, np.float32)[None], views, axis=0),
             "color": np.repeat(np.asarray(color, np.float32)[None], views, axis=0),
             "root": root.astype(np.float32),
+            "appearance": appearance,
         }

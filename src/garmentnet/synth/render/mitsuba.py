@@ -27,6 +27,15 @@ from collections import OrderedDict
 
 import numpy as np
 
+from garmentnet.synth.render.appearance import PLAIN, SKIN_TONES, TEXTURE_SIZE, garment_texture
+from garmentnet.synth.render.draws import (
+    FORWARD_ROOT,
+    VIEW_YAW,
+    linear_to_srgb,
+    sample_color,
+    sample_light,
+    sample_views,
+)
 from garmentnet.synth.render.variant import RenderError, select_variant
 
 __all__ = [
@@ -41,86 +50,11 @@ __all__ = [
     "select_variant",
 ]
 
-FORWARD_ROOT = np.array([0.0, -1.0, 0.0])  # pelvis normal in the Hips frame (anny faces -y)
-VIEW_YAW = {"front": 0.0, "back": 180.0, "left": 90.0, "right": -90.0}  # about world z
-SKIN = (0.56, 0.38, 0.30)  # linear RGB, a neutral light skin tone
+SKIN = tuple(float(c) for c in SKIN_TONES[PLAIN[2]])  # linear RGB, the plain look's skin
 GROUND = (0.30, 0.30, 0.30)
+LAMP_RADIANCE = 8.0  # the indoor panel (1.2 m square); with INDOOR_SKY, cloth at mid-tones
+INDOOR_SKY = 0.15
 EXPOSURE = 1.6  # sunsky lights a white zenith-facing plane to ~0.55; brings cloth to mid-tones
-_WORLD_UP = np.array([0.0, 0.0, 1.0])
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
-
-
-def sample_views(
-    rng: np.random.Generator,
-    root: np.ndarray,
-    *,
-    yaw_deg: float = 30.0,
-    pitch_deg: float = 10.0,
-    views: tuple[str, ...] = ("front", "back"),
-    distance: float = 2.6,
-    fov_deg: float = 25.0,
-    target_offset: tuple[float, float, float] = (0.0, 0.0, 0.2),
-) -> np.ndarray:
-    """Cameras on the pelvis normal of ``root`` (4, 4), each jittered by U(±yaw_deg) about world z
-    and U(±pitch_deg) in elevation -> (V, 10) float32 (see module docstring).
-
-    The target is ``root @ target_offset`` (root frame; +z is up the spine, where a top sits).
-    The defaults frame a ~1.1 m square at the target: a T-shirt covers ~60 % of the image."""
-    root = np.asarray(root, dtype=np.float64)
-    if root.shape != (4, 4) or not np.isfinite(root).all():
-        raise RenderError(f"root must be a finite (4, 4) transform, got shape {root.shape}")
-    unknown = [v for v in views if v not in VIEW_YAW]
-    if unknown or not views:
-        raise RenderError(f"unknown views {unknown}; choose from {sorted(VIEW_YAW)}")
-    forward = root[:3, :3] @ FORWARD_ROOT
-    horizontal = forward - forward.dot(_WORLD_UP) * _WORLD_UP
-    if np.linalg.norm(horizontal) < 1e-3:  # lying on the back/front: fall back to the spine axis
-        horizontal = root[:3, 2] - root[:3, 2].dot(_WORLD_UP) * _WORLD_UP
-    f = _unit(horizontal)
-    left = np.cross(_WORLD_UP, f)  # the body's left (+x in anny's rest pose)
-    target = (root @ np.array([*target_offset, 1.0]))[:3]
-    cams = np.empty((len(views), 10), dtype=np.float32)
-    for i, name in enumerate(views):
-        yaw = np.radians(VIEW_YAW[name] + rng.uniform(-yaw_deg, yaw_deg))
-        pitch = np.radians(rng.uniform(-pitch_deg, pitch_deg))
-        ray = np.cos(pitch) * (np.cos(yaw) * f + np.sin(yaw) * left) + np.sin(pitch) * _WORLD_UP
-        cams[i] = [*(target + distance * ray), *target, *_WORLD_UP, fov_deg]
-    return cams
-
-
-def sample_light(
-    rng: np.random.Generator,
-    *,
-    elevation_deg: tuple[float, float] = (25.0, 75.0),
-    turbidity: tuple[float, float] = (2.0, 6.0),
-) -> np.ndarray:
-    """A sun at a uniform azimuth and elevation in ``elevation_deg`` -> (4,) float32
-    (direction towards the sun, turbidity). Low suns are excluded: they leave the garment dark."""
-    az = rng.uniform(0.0, 2.0 * np.pi)
-    el = np.radians(rng.uniform(*elevation_deg))
-    d = [np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)]
-    return np.array([*d, rng.uniform(*turbidity)], dtype=np.float32)
-
-
-def sample_color(rng: np.random.Generator) -> np.ndarray:
-    """A garment albedo -> (3,) float32 linear RGB: uniform hue, moderate saturation/value in
-    sRGB, linearised. Value >= 0.25 keeps the garment distinguishable from the zero background."""
-    h, s, v = rng.uniform(0, 1), rng.uniform(0.15, 0.85), rng.uniform(0.25, 0.9)
-    k = (np.array([5.0, 3.0, 1.0]) + h * 6.0) % 6.0  # HSV -> RGB without colorsys' branches
-    srgb = v - v * s * np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)
-    return _srgb_to_linear(srgb).astype(np.float32)
-
-
-def _srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-
-
-def _linear_to_srgb(c: np.ndarray) -> np.ndarray:
-    c = np.clip(c, 0.0, 1.0)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
 
 
 def _check_mesh(name: str, v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -173,6 +107,7 @@ class Renderer:
         variant: str | None = None,
         ground_z: float = 0.0,
         max_depth: int = 3,
+        uv: np.ndarray | None = None,
     ):
         if not (8 <= int(resolution) <= 4096) or int(spp) < 1:
             raise RenderError(f"need 8 <= resolution <= 4096 and spp >= 1, got {resolution}, {spp}")
@@ -180,23 +115,33 @@ class Renderer:
         self.resolution, self.spp = int(resolution), int(spp)
         self.ground_z, self.max_depth = float(ground_z), int(max_depth)
         self.faces = (np.asarray(garment_f), np.asarray(body_f))
+        # (n, 2) template UVs: the garment gets a texture (appearance.garment_texture)
+        self.uv = None if uv is None else np.ascontiguousarray(uv, np.float32)
         self._params = None  # (shaded, mask) SceneParameters once built
 
     def _build(self, mi, gf: np.ndarray, bf: np.ndarray) -> None:
-        def mesh(name, faces, bsdf, n_vertices, emitter=None):
+        def mesh(name, faces, bsdf, n_vertices, emitter=None, uv=None):
             props = mi.Properties()
             props["bsdf"] = mi.load_dict(bsdf)
             if emitter is not None:
                 props["emitter"] = mi.load_dict(emitter)
             # smooth normals for shading; the mask's emitter must see the geometric (winding) one
             m = mi.Mesh(
-                name, n_vertices, len(faces), props=props, has_vertex_normals=emitter is None
-            )
-            _put(mi.traverse(m), "faces", faces.ravel())  # applied with the first vertices
+                name, n_vertices, len(faces), props=props, has_vertex_normals=emitter is None,
+                has_vertex_texcoords=uv is not None,
+            )  # fmt: skip
+            params = mi.traverse(m)
+            _put(params, "faces", faces.ravel())  # applied with the first vertices
+            if uv is not None:
+                _put(params, "vertex_texcoords", uv.ravel())
             return m
 
-        def diffuse(rgb, two_sided=False):
-            d = {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(rgb)}}
+        def diffuse(rgb, two_sided=False, texture=False):
+            albedo = {"type": "rgb", "value": list(rgb)}
+            if texture:  # replaced per sample (render's appearance)
+                blank = np.full((TEXTURE_SIZE, TEXTURE_SIZE, 3), 0.5, np.float32)
+                albedo = {"type": "bitmap", "bitmap": mi.Bitmap(blank), "raw": True}
+            d = {"type": "diffuse", "reflectance": albedo}
             return {"type": "twosided", "bsdf": d} if two_sided else d  # cloth shows its inside
 
         def scene(integrator, rfilter, garment, extra):
@@ -225,11 +170,18 @@ class Renderer:
                 }
             )
 
-        sun = {"sun": {"type": "sunsky", "sun_direction": [0, 0, 1], "turbidity": 3.0}}
+        # indoor light: a ceiling panel placed per sample (parked far below the ground outdoors)
+        lamp = {"type": "rectangle", "to_world": _parked(mi),
+                "emitter": {"type": "area", "radiance": {"type": "rgb", "value": LAMP_RADIANCE}}}  # fmt: skip
+        sun = {
+            "sun": {"type": "sunsky", "sun_direction": [0, 0, 1], "turbidity": 3.0},
+            "lamp": lamp,
+        }
+        textured = self.uv is not None
         shaded = scene(
             {"type": "path", "max_depth": self.max_depth},
             "gaussian",
-            mesh("garment", gf, diffuse((0.5,) * 3, True), self._counts[0]),
+            mesh("garment", gf, diffuse((0.5,) * 3, True, textured), self._counts[0], uv=self.uv),
             sun,
         )
         # Mask: only camera rays (max_depth 1) see the garment's unit emission, through a box
@@ -258,10 +210,12 @@ class Renderer:
         color: np.ndarray,
         *,
         seed: int = 0,
+        appearance: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """garment_v (n, 3), body_v (nb, 3), cameras (V, 10), light (4,), color (3,)
         -> (rgb (V, H, W, 3) float32 sRGB in [0, 1], mask (V, H, W) bool visible garment).
-        ``seed`` varies the sampling noise between samples."""
+        ``seed`` varies the sampling noise between samples; ``appearance`` (4,) int, the draws of
+        :func:`~garmentnet.synth.render.appearance.sample_appearance` (None: the plain look)."""
         import mitsuba as mi
 
         gv, gf = _check_mesh("garment", garment_v, self.faces[0])
@@ -278,9 +232,11 @@ class Renderer:
         for params in self._params:
             _put(params, "garment.vertex_positions", gv.ravel())
             _put(params, "body.vertex_positions", bv.ravel())
-        shaded["sun.sun_direction"] = mi.Vector3f(*map(float, _unit(light[:3])))
+        shaded["sun.sun_direction"] = mi.Vector3f(
+            *map(float, light[:3] / np.linalg.norm(light[:3]))
+        )
         shaded["sun.turbidity"] = mi.Float(float(light[3]))
-        shaded["garment.bsdf.brdf_0.reflectance.value"] = mi.Color3f(*map(float, color))
+        self._appearance(mi, shaded, color, cameras[0], PLAIN if appearance is None else appearance)
         n, res = len(cameras), self.resolution
         rgb = np.empty((n, res, res, 3), dtype=np.float32)
         coverage = np.zeros((n, res, res), dtype=np.float32)
@@ -295,8 +251,33 @@ class Renderer:
             for i in range(n):
                 _look(mi, mask, cameras[i])
                 coverage[i] += np.asarray(mi.render(self._scenes[1], seed=seed * n + i))[..., 0]
-        rgb = _linear_to_srgb(rgb * EXPOSURE).astype(np.float32)
+        rgb = linear_to_srgb(rgb * EXPOSURE).astype(np.float32)
         return rgb, coverage >= 0.5
+
+    def _appearance(self, mi, shaded, color, camera, appearance) -> None:
+        """The garment's texture (or flat colour), the skin tone, outdoor or indoor light."""
+        kind, seed, skin, indoor = (int(a) for a in np.asarray(appearance).reshape(-1)[:4])
+        if self.uv is not None:
+            texture = garment_texture(color, kind, seed)
+            shaded["garment.bsdf.brdf_0.reflectance.data"] = mi.TensorXf(texture)
+        else:
+            shaded["garment.bsdf.brdf_0.reflectance.value"] = mi.Color3f(*map(float, color))
+        shaded["body.bsdf.reflectance.value"] = mi.Color3f(*map(float, SKIN_TONES[skin]))
+        for key, value in (("sun.sun_scale", 0.0 if indoor else 1.0),
+                           ("sun.sky_scale", INDOOR_SKY if indoor else 1.0)):  # fmt: skip
+            shaded[key] = type(shaded[key])(value)  # a plain float in some variants
+        if indoor:  # a ceiling panel 1.5 m above the target, a little towards the first camera
+            target, out = camera[3:6].astype(np.float64), camera[0:3] - camera[3:6]
+            out = out / np.linalg.norm(out)
+            pos = target + 0.4 * out + np.array([0.0, 0.0, 1.5])  # above every camera's frame
+            panel = mi.ScalarTransform4f().look_at(origin=pos, target=target, up=[0, 1, 0])
+            shaded["lamp.to_world"] = mi.Transform4f(panel @ mi.ScalarTransform4f().scale(0.6))
+        else:
+            shaded["lamp.to_world"] = mi.Transform4f(_parked(mi))
+
+
+def _parked(mi):
+    return mi.ScalarTransform4f().translate([0.0, 0.0, -1000.0])
 
 
 def _look(mi, params, cam: np.ndarray) -> None:
@@ -323,12 +304,16 @@ def render_views(
     spp: int = 16,
     variant: str | None = None,
     seed: int = 0,
+    uv: np.ndarray | None = None,
+    appearance: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Render garment (n, 3) + body (nb, 3) from ``cameras`` (V, 10) -> (rgb (V, H, W, 3) float32
     sRGB in [0, 1], mask (V, H, W) bool of the visible garment pixels), H = W = resolution.
 
-    Scenes are cached per (variant, resolution, spp, topology), so a generator calling this per
-    sample pays for scene construction once."""
+    ``uv`` (n, 2): the template's UVs, for a textured garment; ``appearance`` (4,) int: the
+    sample's appearance draws (``render.appearance``; None: the plain look). Scenes are cached
+    per (variant, resolution, spp, topology, textured), so a generator calling this per sample
+    pays for scene construction once."""
     _check_mesh("garment", garment_v, garment_f)
     _check_mesh("body", body_v, body_f)
     gf, bf = np.ascontiguousarray(garment_f), np.ascontiguousarray(body_f)
@@ -342,10 +327,13 @@ def render_views(
         bf.shape,
         hash(gf.tobytes()),
         hash(bf.tobytes()),
+        uv is not None,
     )
     if key not in _CACHE:
-        _CACHE[key] = Renderer(gf, bf, resolution=resolution, spp=spp, variant=key[0])
+        _CACHE[key] = Renderer(gf, bf, resolution=resolution, spp=spp, variant=key[0], uv=uv)
         while len(_CACHE) > 2:  # a generator uses one topology; keep memory bounded
             _CACHE.popitem(last=False)
     _CACHE.move_to_end(key)
-    return _CACHE[key].render(garment_v, body_v, cameras, light, color, seed=seed)
+    return _CACHE[key].render(
+        garment_v, body_v, cameras, light, color, seed=seed, appearance=appearance
+    )
