@@ -14,13 +14,13 @@ from garmentnet.segment import SegmentationError, segment_auto, segment_person
 from garmentnet.segment.person import grid_size, load_parser, parse
 
 mi = pytest.importorskip("mitsuba")
-from segment_scene import BLUE, iou, render, scene_dir  # noqa: E402, F401
+from segment_scene import BLUE, iou, render  # noqa: E402
 
 DARK = (0.05, 0.05, 0.07)  # dark trousers
 
 
 @pytest.fixture(scope="module")
-def person(scene_dir):  # noqa: F811
+def person(scene_dir):
     image, shirt = render(scene_dir, res=256, garment=BLUE, trousers=DARK)
     _, trousers = render(scene_dir, res=256, garment=BLUE, trousers=DARK, mask_of="trousers")
     return image, shirt, trousers
@@ -51,7 +51,7 @@ def test_cut_off_garment_warns(person):
     assert mask.any() and any("runs off the frame (bottom" in n for n in notes), notes
 
 
-def test_garment_alone_goes_to_grabcut(scene_dir):  # noqa: F811
+def test_garment_alone_goes_to_grabcut(scene_dir):
     """No person: the paper's case (a garment on a uniform backdrop) is GrabCut's, exactly (its
     accuracy is test_segment's; this render's cast shadow is not part of the garment)."""
     image, _ = render(scene_dir, res=128, garment=BLUE, body=False)
@@ -60,7 +60,7 @@ def test_garment_alone_goes_to_grabcut(scene_dir):  # noqa: F811
     assert np.array_equal(mask, segment_auto(image))
 
 
-def test_person_on_uniform_background(scene_dir):  # noqa: F811
+def test_person_on_uniform_background(scene_dir):
     image, shirt = render(scene_dir, res=128, garment=BLUE)
     mask, _ = segment_person(image, "tshirt")
     assert iou(mask, shirt) >= 0.9

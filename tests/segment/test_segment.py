@@ -26,7 +26,7 @@ mi = pytest.importorskip("mitsuba")
 anny = pytest.importorskip("anny")
 trimesh = pytest.importorskip("trimesh")
 
-from segment_scene import BLUE, GREEN, RED, iou, render, scene_dir  # noqa: E402, F401
+from segment_scene import BLUE, GREEN, RED, iou, render  # noqa: E402
 
 
 def clutter_texture(seed: int = 0) -> np.ndarray:
