@@ -1,6 +1,6 @@
 """End-to-end latency of predict for one photo, per stage, on this machine's CPU.
 
-The stages are those ``predict.json`` reports: segmentation (GrabCut, segment=auto),
+The stages are those ``predict.json`` reports: segmentation (segment=auto: the parser),
 preprocessing (crop_resize), network, mesh assembly, interpenetration and export (mesh + mask +
 network input + JSON), plus the preview, which is reported beside them. Each configuration is
 run ``--runs`` times in one process through the real task (``garmentnet.tasks.predict``, exactly

@@ -1,8 +1,10 @@
 # One photo:      python predict.py ckpt=CKPT image=PHOTO [out_dir=DIR] [format=obj|ply|glb]
 # A photo pair:   python predict.py ckpt=TWO_VIEW_CKPT image=FRONT back_image=BACK
 # A video:        python predict.py ckpt=CKPT video=CLIP.mp4 [smooth=1.5]   (or frames=DIR)
-# Segmentation:   segment=auto (uniform background) | segment=scribbles segment.scribbles=PNG
-#                 | segment=mask segment.mask=PNG        (video: on the first frame only)
+# Segmentation:   segment=auto (a photo of a person: the human parser; no person: GrabCut)
+#                 | segment=grabcut (the paper's: a garment on a uniform background)
+#                 | segment=scribbles segment.scribbles=PNG | segment=mask segment.mask=PNG
+#                 (video: auto parses every frame; the others are propagated from the first)
 # Dress a body:   (GfB checkpoints) body.gender=0 body.weight=0.6 [body.motion=walk body.frame=10]
 #                 or body.mesh=BODY.obj (anny's topology, metres, z up)
 # Writes the mesh in the template's topology, the mask(s), a preview and timings (predict.json)
@@ -56,7 +58,7 @@ interpenetration:     # paper Sec. 4.6 / Alg. 1, run whenever a body is dressed
   eps: -0.002         # metres; corrected vertices end |eps| outside the skin
   max_iter: 20
 
-propagation:          # video segmentation: each frame's cut seeded by the previous mask
+propagation:          # video segmentation (grabcut, scribbles, mask): each frame's cut seeded by the previous mask
   band: 0.04          # uncertain band around the previous mask, fraction of the shorter side
   iterations: 3
 

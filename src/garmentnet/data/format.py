@@ -18,6 +18,8 @@ Per-sample arrays (N = samples in a shard, V = views, n = garment vertices, nb =
     color           (N, V, 3)         float32 diffuse garment albedo, linear RGB in [0, 1]
     root            (N, 4, 4)         float32 world-from-root transform removed from garment/body
     sequence, frame, body_id, motion_id  (N,) int32   provenance; ``sequence`` is the split unit
+    appearance      (N, V, 4)         int32   optional (datasets since render.randomize): texture
+                                              kind, texture seed, skin tone, indoor (0/1)
 
 Everything that reads goes through :func:`open_dataset` (and :func:`validate`); writers use
 :class:`garmentnet.data.writer.DatasetWriter`, which writes each shard under a temporary name and
