@@ -4,7 +4,8 @@
         [--tshirt-ckpt CKPT] [--dress-ckpt CKPT]
 
 On the 48 photos of ``segment/ccp_eval.tsv`` (checked by sha256), for the parser
-(``segment=auto``) and the paper's GrabCut (``segment=grabcut``), per photo:
+(``segment=auto``), the parser without its GrabCut refinement (``parser_raw``) and the paper's
+GrabCut (``segment=grabcut``), per photo:
 
 - ``iou``: the mask against CCP's label of the garment (t-shirt 51, dress 14);
 - ``trousers_in_mask``: the share of the trousers' pixels (jeans, pants, leggings, tights) that
@@ -37,6 +38,7 @@ TROUSERS = (25, 27, 31, 53)  # CCP: jeans, leggings, pants, tights
 TROUSERS_MAX = 0.02
 EXTRA_LIST = Path(__file__).with_name("real_photos_extra.tsv")
 CLIP_FRAMES, CLIP_STEP = 90, 30  # the clip's stills in the figure: frames 0, 30, 60
+FIGURE_CCP = 12  # CCP photos in the T-shirt figure (all are in summary.json)
 
 
 def _iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -48,14 +50,16 @@ def _segment(method: str, photo: np.ndarray, garment: str) -> tuple[np.ndarray, 
     from garmentnet.segment import SegmentationError, segment_auto, segment_person
 
     try:
-        if method == "parser":
-            return segment_person(photo, garment)
+        if method in ("parser", "parser_raw"):
+            return segment_person(photo, garment, refine_cut=method == "parser")
         return segment_auto(photo), []
     except SegmentationError as err:
         return np.zeros(photo.shape[:2], bool), [str(err)]
 
 
-def evaluate_segmentation(root, methods=("parser", "grabcut")) -> tuple[list[dict], dict]:
+def evaluate_segmentation(
+    root, methods=("parser", "parser_raw", "grabcut")
+) -> tuple[list[dict], dict]:
     """Rows (one per photo and method) and the masks {(id, method): (H, W) bool}."""
     import torch
     from tqdm import tqdm
@@ -157,7 +161,7 @@ def reconstruct(items: list[dict], ckpts: dict[str, str]) -> list[dict]:
     return out
 
 
-def figure(meshes: list[dict], path: Path, size: int = 160, cols: int = 4) -> None:
+def figure(meshes: list[dict], path: Path, size: int = 128, cols: int = 4) -> None:
     """Rows of photo | parser mask | mesh front | mesh back, ``cols`` photos a row."""
     import imageio.v3 as iio
 
@@ -177,8 +181,9 @@ def figure(meshes: list[dict], path: Path, size: int = 160, cols: int = 4) -> No
     sheet = np.concatenate(
         [np.concatenate(rows[i : i + cols], axis=1) for i in range(0, len(rows), cols)], axis=0
     )
+    extra = {"quality": 88} if path.suffix == ".jpg" else {}  # photos: a PNG sheet is several MB
     with atomic_path(path) as tmp:
-        iio.imwrite(tmp, sheet)
+        iio.imwrite(tmp, sheet, **extra)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -213,8 +218,12 @@ def _run(a) -> int:
             items.append({"id": e["name"], "group": e["name"], "garment": "tshirt",
                           "photo": e["photo"], "mask": mask, "notes": notes})  # fmt: skip
         meshes = reconstruct(items, {"tshirt": a.tshirt_ckpt, "dress": a.dress_ckpt})
-        figure([m for m in meshes if m["garment"] == "tshirt"], out / "real_photos_tshirt.png")
-        figure([m for m in meshes if m["garment"] == "dress"], out / "real_photos_dress.png")
+        tees = [m for m in meshes if m["garment"] == "tshirt"]
+        shown = [m for m in tees if m["id"][0].isdigit()][:FIGURE_CCP] + [
+            m for m in tees if not m["id"][0].isdigit()
+        ]  # fmt: skip
+        figure(shown, out / "real_photos_tshirt.jpg")
+        figure([m for m in meshes if m["garment"] == "dress"][:8], out / "real_photos_dress.jpg")
         summary["sleeve_angle"] = sleeve_groups(meshes)
         summary["extra_notes"] = {i["id"]: i.get("notes", []) for i in items if "notes" in i}
     atomic_write_json(out / "summary.json", summary)

@@ -1,10 +1,11 @@
 """Garment segmentation in photos of people: the human parser, then the checks a photo needs.
 
 ``segment=auto``'s default. The parser (``parser_net.HumanParser``, weights in ``parser.pt``,
-trained on Clothing Co-Parsing by ``parser_train``) labels every pixel as background, upper
-garment, dress, lower garment, skin, hair or other; the garment mask is where the expected
-garment's class wins (T-shirt: "upper"; dress: "dress"). Trousers, legs, arms, face and hair
-are classes of their own, so they stay out of the mask.
+trained on Clothing Co-Parsing and the generator's renders by ``parser_train``) labels every
+pixel as background, upper garment, dress, lower garment, skin, hair or other; the garment is
+where the expected garment's class wins (T-shirt: "upper"; dress: "dress"), its boundary then
+refined by GrabCut seeded with the parser's sure pixels (:func:`refine`). Trousers, legs, arms,
+face and hair are classes of their own, so they stay out of the mask.
 
 Then the photo is checked, as a user would want it to be:
 - **no person** (hardly any skin or hair): the photo is the paper's setting (a garment alone on
@@ -30,11 +31,26 @@ import numpy as np
 import torch
 
 from garmentnet.segment.ccp import PARSER_CLASSES
-from garmentnet.segment.grabcut import SegmentationError, check_image, require_garment
+from garmentnet.segment.grabcut import (
+    SegmentationError,
+    check_image,
+    downscaled,
+    grabcut,
+    require_garment,
+    resized_mask,
+)
 from garmentnet.segment.grabcut import segment_auto as segment_uniform
 from garmentnet.segment.parser_net import HumanParser
 
-__all__ = ["GARMENT_CLASS", "Parse", "grid_size", "load_parser", "parse", "segment_person"]
+__all__ = [
+    "GARMENT_CLASS",
+    "Parse",
+    "grid_size",
+    "load_parser",
+    "parse",
+    "refine",
+    "segment_person",
+]
 
 log = logging.getLogger(__name__)
 
@@ -43,6 +59,8 @@ GARMENT_CLASS = {"tshirt": "upper", "dress": "dress"}
 PERSON_MIN = 0.002  # skin + hair below 0.2 % of the photo: no person in it
 SECOND_PERSON = 0.25  # another person region ≥ 25 % of the largest one: several people
 CUT_OFF = 0.08  # garment pixels on a side of the frame ≥ 8 % of the garment's extent there
+REFINE_SIDE = 224  # GrabCut refinement resolution (its cost grows faster than the pixels)
+CONFIDENT = 0.5  # |margin| above which the parser's call is a sure seed for the refinement
 
 
 @functools.lru_cache(maxsize=4)
@@ -77,13 +95,33 @@ class Parse:
         y0, y1, x0, x1 = self.box
         return self.probs[:, y0:y1, x0:x1].argmax(0).astype(np.uint8)
 
-    def margin(self, cls: int) -> np.ndarray:
-        """(H, W) float32 at the photo's size: p(cls) − max of the other classes (> 0: cls wins)."""
+    def margin(self, cls: int, shape: tuple[int, int] | None = None) -> np.ndarray:
+        """(H, W) float32 at the photo's size (or ``shape``): p(cls) − max of the other classes
+        (> 0: cls wins)."""
         y0, y1, x0, x1 = self.box
         p = self.probs[:, y0:y1, x0:x1]
         others = np.delete(p, cls, axis=0).max(0)
         m = np.ascontiguousarray(p[cls] - others, np.float32)
-        return cv2.resize(m, (self.shape[1], self.shape[0]), interpolation=cv2.INTER_LINEAR)
+        h, w = shape or self.shape
+        return cv2.resize(m, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def refine(photo: np.ndarray, margin_of, *, side: int = REFINE_SIDE, iterations: int = 3):
+    """The parser's garment refined by GrabCut at ``side`` px: where the parser is sure
+    (|margin| > CONFIDENT) the seeds are sure garment / background, elsewhere probable; the
+    colour models then move the boundary onto the image's edges (a T-shirt's hem against the
+    trousers, a sleeve against the arm). Measured on CCP: docs/real_photos.md. -> (H, W) bool."""
+    small, _ = downscaled(photo, side)
+    m = margin_of(small.shape[:2])
+    seeds = np.full(m.shape, cv2.GC_PR_BGD, np.uint8)
+    seeds[m > 0] = cv2.GC_PR_FGD
+    seeds[m > CONFIDENT] = cv2.GC_FGD
+    seeds[m < -CONFIDENT] = cv2.GC_BGD
+    try:
+        cut = grabcut(small, seeds, iterations=iterations)
+    except SegmentationError:  # no sure background or no garment seed: keep the parser's mask
+        cut = m > 0
+    return resized_mask(cut, photo.shape[:2])
 
 
 def grid_size(h: int, w: int, input_size: tuple[int, int]) -> tuple[int, int]:
@@ -154,13 +192,15 @@ def segment_person(
     *,
     weights: str | Path | None = None,
     fallback: dict | None = None,
+    refine_cut: bool = True,
     what: str = "image",
 ) -> tuple[np.ndarray, list[str]]:
     """Segment ``garment`` (tshirt | dress) in a photo of a person.
 
     Returns the (H, W) bool mask and the warnings (also logged). Raises SegmentationError when
     the photo shows no garment of that kind. A photo without a person goes to GrabCut
-    (``segment_auto(photo, **fallback)``). ``weights``: the parser's (default: shipped).
+    (``segment_auto(photo, **fallback)``). ``weights``: the parser's (default: shipped);
+    ``refine_cut``: refine the parser's mask with GrabCut (:func:`refine`).
     """
     photo = check_image(photo, what)
     if garment not in GARMENT_CLASS:
@@ -180,7 +220,10 @@ def segment_person(
         return segment_uniform(photo, **(fallback or {})), notes
     keep = _one_person(labels, cls, notes)
     keep = cv2.resize(keep.astype(np.uint8), (photo.shape[1], photo.shape[0])) > 0
-    mask = (result.margin(cls) > 0) & keep
+    if refine_cut:
+        mask = refine(photo, lambda shape: result.margin(cls, shape)) & keep
+    else:
+        mask = (result.margin(cls) > 0) & keep
     comp, areas = _components(mask)
     if len(areas) > 1:  # the garment and the pieces a strap or long hair cut off it
         mask = np.isin(comp, [i for i in range(1, len(areas)) if areas[i] >= 0.1 * areas[1:].max()])
