@@ -1,0 +1,70 @@
+"""The real-photo evaluation: its summary, its groups, its refusal of a folder that is not CCP.
+
+With GARMENTNET_CCP pointing at a Clothing Co-Parsing folder (scripts/fetch_ccp.sh), the parser
+is also checked on four held-out CCP photos; the full figures are docs/real_photos.md's."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from garmentnet.eval.real_photos import sleeve_groups, summarize
+
+
+def _row(pid, group, method, iou, trousers):
+    garment = "dress" if group == "dress" else "tshirt"
+    return {"id": pid, "group": group, "garment": garment, "method": method, "iou": iou,
+            "trousers_in_mask": trousers, "ms": 10.0, "notes": ""}  # fmt: skip
+
+
+def test_summarize_counts_low_photos_and_trousers():
+    rows = [
+        _row("1", "tee_trousers", "parser", 0.9, 0.0),
+        _row("2", "tee_trousers", "parser", 0.5, 0.05),
+        _row("3", "dress", "parser", 0.8, ""),
+        _row("1", "tee_trousers", "grabcut", 0.3, 0.4),
+    ]
+    s = summarize(rows)
+    assert s["parser"]["mean_iou"] == pytest.approx(0.7333, abs=1e-4)
+    assert s["parser"]["min_iou"] == 0.5 and s["parser"]["under_0.6"] == 1
+    assert s["parser"]["tshirt_photos_with_trousers"] == 2
+    assert s["parser"]["trousers_in_mask_over_2pct"] == 1
+    assert s["grabcut"]["photos"] == 1
+
+
+def test_sleeve_groups():
+    meshes = [{"id": i, "sleeve_angle": a} for i, a in
+              [("0150", 60.0), ("0193", 50.0), ("back_view", 58.0), ("arms_raised", 30.0)]]  # fmt: skip
+    g = sleeve_groups(meshes)
+    assert g["arms_hanging_photos"] == 3 and g["arms_hanging_mean"] == pytest.approx(56.0)
+    assert g["arms_raised_mean"] == 30.0
+
+
+def test_not_a_ccp_folder_is_one_line(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "garmentnet.eval.real_photos", "--ccp", str(tmp_path), "--check"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert proc.returncode == 1
+    assert proc.stderr.strip().splitlines() == [
+        f"error: {tmp_path}: not a Clothing Co-Parsing folder (needs photos/ and "
+        "annotations/pixel-level/; see docs/real_photos.md)"
+    ]
+
+
+@pytest.mark.skipif(not os.environ.get("GARMENTNET_CCP"), reason="GARMENTNET_CCP not set")
+def test_parser_on_held_out_ccp_photos():
+    from garmentnet.segment import segment_person
+    from garmentnet.segment.ccp import eval_photos, read_labels, read_photo, target_mask
+
+    root = os.environ["GARMENTNET_CCP"]
+    for p in [q for q in eval_photos(root) if q.group == "tee_trousers"][:4]:
+        labels = read_labels(root, p.id)
+        mask, _ = segment_person(read_photo(root, p.id), "tshirt")
+        truth, trousers = target_mask(labels, "tshirt"), np.isin(labels, (25, 27, 31, 53))
+        assert (mask & truth).sum() / (mask | truth).sum() >= 0.6, p.id
+        assert (mask & trousers).sum() <= 0.02 * max(trousers.sum(), 1), p.id
