@@ -14,14 +14,14 @@ from garmentnet.segment import SegmentationError, segment_auto, segment_person
 from garmentnet.segment.person import grid_size, load_parser, parse
 
 mi = pytest.importorskip("mitsuba")
-from segment_scene import BLUE, iou, render  # noqa: E402
+from segment_scene import BLUE, SKIN, iou, render  # noqa: E402
 
 DARK = (0.05, 0.05, 0.07)  # dark trousers
 
 
 @pytest.fixture(scope="module")
 def person(scene_dir):
-    image, shirt = render(scene_dir, res=256, garment=BLUE, trousers=DARK)
+    image, shirt = render(scene_dir, res=256, spp=64, garment=BLUE, trousers=DARK)
     _, trousers = render(scene_dir, res=256, garment=BLUE, trousers=DARK, mask_of="trousers")
     return image, shirt, trousers
 
@@ -71,10 +71,10 @@ def test_no_person_no_garment_is_one_line():
         segment_person(np.full((120, 100, 3), 200, np.uint8), "tshirt")
 
 
-def test_wrong_garment_names_what_it_sees(person):
-    image, _, _ = person
-    with pytest.raises(SegmentationError, match=r"no dress found \(the parser sees"):
-        segment_person(image, "dress")
+def test_no_shirt_names_what_it_sees(scene_dir):
+    bare, _ = render(scene_dir, res=256, spp=64, garment=SKIN, trousers=DARK)  # bare-chested
+    with pytest.raises(SegmentationError, match=r"no tshirt found \(the parser sees"):
+        segment_person(bare, "tshirt")
 
 
 def test_parse_shapes_and_probabilities(person):

@@ -2,11 +2,11 @@
 
 The scene: a dataset sample's simulated T-shirt on its body (root frame), a front (or back)
 camera like the generator's, one directional light and a uniform backdrop composited from the
-film's alpha (no shadow, no sampling noise: the backdrop is exactly uniform, as segment=auto
-expects). Checkpoints are trained for one step by the real train task (gfg front, gfb front,
-gfg front+back). The photo, photo pair, video, GfB-dressing and every bad-input run is a
+film's alpha (no shadow, no sampling noise: the backdrop is exactly uniform, as segment=grabcut
+expects; segment=auto's parser sees the person). Checkpoints are trained for one step by the
+real train task (gfg front, gfb front, gfg front+back). The photo, photo pair, video, GfB-dressing and every bad-input run is a
 predict.py subprocess (two at a time: they are import- and load-bound) and each test checks its
-own run; the other input variants (frames folder, scribbles, mask, grey, RGBA) go through the
+own run; the other input variants (frames folder, grabcut, scribbles, mask, grey, RGBA) go through the
 task function in-process.
 """
 
@@ -179,6 +179,7 @@ def _in_process_cases(scenes, ckpts) -> dict[str, list[str]]:
         "scribbles": [gfg, photo, "segment=scribbles", f"segment.scribbles={scenes['strokes']}",
                       "preview=false"],
         "mask": [gfg, photo, "segment=mask", f"segment.mask={scenes['shirt_mask']}", "preview=false"],
+        "grabcut": [gfg, photo, "segment=grabcut", "preview=false"],
         "gray": [gfg, f"image={scenes['gray']}", "preview=false"],
         "rgba": [gfg, f"image={scenes['rgba']}", "preview=false"],
     }  # fmt: skip
@@ -353,12 +354,15 @@ def test_gfb_dresses_the_body_without_interpenetration(runs, template):
     assert summary["body"]["phenotype"]["gender"] == 0.0
 
 
-@pytest.mark.parametrize("name", ["photo", "scribbles", "mask"])
+@pytest.mark.parametrize("name", ["photo", "grabcut", "scribbles", "mask"])
 def test_segmentation_modes(runs, in_process, scenes, template, name):
-    """segment=auto|scribbles|mask: the mask used (mask.png) is the shirt, the mesh is written."""
+    """segment=auto|grabcut|scribbles|mask: the mask used (mask.png) is the shirt, the mesh is
+    written (auto: the parser, as the photo shows a person)."""
     out, summary = _ok(runs, name) if name == "photo" else _done(in_process, name)
     _check_mesh(out / "garment.obj", template)
     assert summary["segment"] == ("auto" if name == "photo" else name)
+    if name == "photo":
+        assert not any("no person" in n for n in summary["segmentation_notes"])
     used = iio.imread(out / "mask.png") > 0
     assert iou(used, garment_pixels(iio.imread(scenes["front"]))) > 0.85
 

@@ -43,7 +43,7 @@ from garmentnet.segment.grabcut import segment_auto as segment_uniform
 from garmentnet.segment.parser_net import HumanParser
 
 __all__ = [
-    "GARMENT_CLASS",
+    "GARMENT_CLASSES",
     "Parse",
     "grid_size",
     "load_parser",
@@ -55,7 +55,11 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 WEIGHTS = Path(__file__).with_name("parser.pt")
-GARMENT_CLASS = {"tshirt": "upper", "dress": "dress"}
+# The parser's classes that make each garment. A T-shirt is the upper garment alone (trousers
+# and skirts stay out). A dress is the dress class *and* what the parser calls a top or a skirt
+# on the same person: the small parser often splits a dress at the waist (measured on CCP's
+# dresses: IoU 0.50 with the dress class alone, 0.83 with the three; docs/real_photos.md).
+GARMENT_CLASSES = {"tshirt": ("upper",), "dress": ("dress", "upper", "lower")}
 PERSON_MIN = 0.002  # skin + hair below 0.2 % of the photo: no person in it
 SECOND_PERSON = 0.25  # another person region ≥ 25 % of the largest one: several people
 CUT_OFF = 0.08  # garment pixels on a side of the frame ≥ 8 % of the garment's extent there
@@ -95,13 +99,14 @@ class Parse:
         y0, y1, x0, x1 = self.box
         return self.probs[:, y0:y1, x0:x1].argmax(0).astype(np.uint8)
 
-    def margin(self, cls: int, shape: tuple[int, int] | None = None) -> np.ndarray:
+    def margin(self, cls, shape: tuple[int, int] | None = None) -> np.ndarray:
         """(H, W) float32 at the photo's size (or ``shape``): p(cls) − max of the other classes
-        (> 0: cls wins)."""
+        (> 0: cls wins); ``cls`` an index or a tuple of them (their probabilities summed)."""
         y0, y1, x0, x1 = self.box
         p = self.probs[:, y0:y1, x0:x1]
+        cls = (cls,) if isinstance(cls, int | np.integer) else tuple(cls)
         others = np.delete(p, cls, axis=0).max(0)
-        m = np.ascontiguousarray(p[cls] - others, np.float32)
+        m = np.ascontiguousarray(p[list(cls)].sum(0) - others, np.float32)
         h, w = shape or self.shape
         return cv2.resize(m, (w, h), interpolation=cv2.INTER_LINEAR)
 
@@ -161,7 +166,7 @@ def _components(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return labels, stats[:, cv2.CC_STAT_AREA] if count else np.zeros(1, int)
 
 
-def _one_person(labels: np.ndarray, cls: int, notes: list[str]) -> np.ndarray:
+def _one_person(labels: np.ndarray, cls: tuple[int, ...], notes: list[str]) -> np.ndarray:
     """(h', w') bool: the person region to keep (on the grid), with a note when there are several."""
     person = (labels != 0) & (labels != PARSER_CLASSES.index("other"))  # bags, shoes: no one
     person = cv2.morphologyEx(person.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
@@ -169,7 +174,7 @@ def _one_person(labels: np.ndarray, cls: int, notes: list[str]) -> np.ndarray:
     big = [i for i in range(1, len(areas)) if areas[i] >= SECOND_PERSON * areas[1:].max()]
     if len(big) <= 1:
         return np.ones(labels.shape, bool)
-    garment_px = [int(((comp == i) & (labels == cls)).sum()) for i in big]
+    garment_px = [int(((comp == i) & np.isin(labels, cls)).sum()) for i in big]
     keep = big[int(np.argmax(garment_px))]
     notes.append(f"{len(big)} people in the photo: segmenting the one with the most garment pixels")
     return cv2.dilate((comp == keep).astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
@@ -203,11 +208,11 @@ def segment_person(
     ``refine_cut``: refine the parser's mask with GrabCut (:func:`refine`).
     """
     photo = check_image(photo, what)
-    if garment not in GARMENT_CLASS:
+    if garment not in GARMENT_CLASSES:
         raise SegmentationError(
-            f"garment={garment}: the parser segments {', '.join(GARMENT_CLASS)}"
+            f"garment={garment}: the parser segments {', '.join(GARMENT_CLASSES)}"
         )
-    cls = PARSER_CLASSES.index(GARMENT_CLASS[garment])
+    cls = tuple(PARSER_CLASSES.index(c) for c in GARMENT_CLASSES[garment])
     result = parse(photo, load_parser(weights or WEIGHTS))
     labels = result.labels()
     notes: list[str] = []
