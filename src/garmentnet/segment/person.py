@@ -61,7 +61,8 @@ WEIGHTS = Path(__file__).with_name("parser.pt")
 # dresses: IoU 0.50 with the dress class alone, 0.83 with the three; docs/real_photos.md).
 GARMENT_CLASSES = {"tshirt": ("upper",), "dress": ("dress", "upper", "lower")}
 PERSON_MIN = 0.002  # skin + hair below 0.2 % of the photo: no person in it
-SECOND_PERSON = 0.25  # another person region ≥ 25 % of the largest one: several people
+SECOND_PERSON = 0.25  # another person ≥ 25 % of the kept one's area: several people
+SKIN_SHARE = 0.03  # a region is a person when ≥ 3 % of it is skin or hair
 CUT_OFF = 0.08  # garment pixels on a side of the frame ≥ 8 % of the garment's extent there
 REFINE_SIDE = 224  # GrabCut refinement resolution (its cost grows faster than the pixels)
 CONFIDENT = 0.5  # |margin| above which the parser's call is a sure seed for the refinement
@@ -167,16 +168,27 @@ def _components(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _one_person(labels: np.ndarray, cls: tuple[int, ...], notes: list[str]) -> np.ndarray:
-    """(h', w') bool: the person region to keep (on the grid), with a note when there are several."""
+    """(h', w') bool: the person region to keep (on the grid), with a note when there are several.
+
+    A person is a connected region of clothing, skin and hair that shows some skin or hair (a
+    patch of pavement the parser mistakes for cloth shows neither); the one kept is the person
+    with the most pixels of the garment."""
     person = (labels != 0) & (labels != PARSER_CLASSES.index("other"))  # bags, shoes: no one
     person = cv2.morphologyEx(person.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
     comp, areas = _components(person)
-    big = [i for i in range(1, len(areas)) if areas[i] >= SECOND_PERSON * areas[1:].max()]
-    if len(big) <= 1:
+    skin_hair = np.isin(labels, [PARSER_CLASSES.index("skin"), PARSER_CLASSES.index("hair")])
+    people = [
+        i for i in range(1, len(areas)) if (skin_hair & (comp == i)).sum() >= SKIN_SHARE * areas[i]
+    ]
+    if not people:
         return np.ones(labels.shape, bool)
-    garment_px = [int(((comp == i) & np.isin(labels, cls)).sum()) for i in big]
-    keep = big[int(np.argmax(garment_px))]
-    notes.append(f"{len(big)} people in the photo: segmenting the one with the most garment pixels")
+    garment_px = [int(((comp == i) & np.isin(labels, cls)).sum()) for i in people]
+    keep = people[int(np.argmax(garment_px))]
+    others = [i for i in people if i != keep and areas[i] >= SECOND_PERSON * areas[keep]]
+    if others:
+        notes.append(
+            f"{len(others) + 1} people in the photo: segmenting the one with the most garment pixels"
+        )
     return cv2.dilate((comp == keep).astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
 
 
@@ -222,7 +234,10 @@ def segment_person(
             "no person found: segmenting it as a garment on a uniform background (GrabCut)"
         )
         log.warning("%s: %s", what, notes[-1])
-        return segment_uniform(photo, **(fallback or {})), notes
+        try:
+            return segment_uniform(photo, **(fallback or {})), notes
+        except SegmentationError as err:
+            raise SegmentationError(f"{what}: no person found, and {err}") from None
     keep = _one_person(labels, cls, notes)
     keep = cv2.resize(keep.astype(np.uint8), (photo.shape[1], photo.shape[0])) > 0
     if refine_cut:

@@ -171,9 +171,12 @@ def _segment(cfg: DictConfig, photo: np.ndarray, guidance, what: str, garment: s
                    iterations=seg.get("iterations", 5), max_side=seg.get("max_side", 224))  # fmt: skip
     try:
         if seg.name == "auto":
-            mask, found = segment_person(
-                photo, garment, weights=seg.get("weights"), fallback=uniform, what=what
-            )
+            try:
+                mask, found = segment_person(
+                    photo, garment, weights=seg.get("weights"), fallback=uniform, what=what
+                )
+            except SegmentationError as err:  # its message names the input already
+                raise UserError(str(err)) from None
             notes += [f"{what}: {n}" for n in found]
             return mask
         if seg.name == "grabcut":
@@ -242,22 +245,27 @@ def _check_predictor(cfg: DictConfig, kind: str, predictor, num_photos: int, bod
 
 
 def _segment_clip(cfg, kind, frames, first_mask, garment, notes) -> list[np.ndarray]:
-    """Every frame's mask: the parser on each frame (auto), else propagated from the first."""
+    """Every frame's mask: the parser on each frame (auto; a frame where it finds no garment is
+    propagated from the frame before, with a note), else propagated from the first."""
     from garmentnet.infer.video import segment_sequence
     from garmentnet.segment import SegmentationError
 
-    if cfg.segment.name == "auto":
+    band, its = cfg.propagation.band, cfg.propagation.iterations
+    side = cfg.segment.get("max_side", 224)
+    try:
+        if cfg.segment.name != "auto":
+            return segment_sequence(frames, first_mask, band=band, iterations=its, max_side=side)
         masks = [first_mask]
         for t, frame in enumerate(frames[1:], start=1):
-            masks.append(
-                _segment(cfg, frame, None, f"{kind}={cfg.get(kind)} frame {t}", garment, notes)
-            )
+            what = f"{kind}={cfg.get(kind)} frame {t}"
+            try:
+                masks.append(_segment(cfg, frame, None, what, garment, notes))
+            except UserError as err:
+                notes.append(f"{err}; propagated from frame {t - 1}")
+                prev = segment_sequence(frames[t - 1 : t + 1], masks[-1], band=band,
+                                        iterations=its, max_side=side)  # fmt: skip
+                masks.append(prev[-1])
         return masks
-    try:
-        return segment_sequence(
-            frames, first_mask, band=cfg.propagation.band, iterations=cfg.propagation.iterations,
-            max_side=cfg.segment.get("max_side", 224),
-        )  # fmt: skip
     except SegmentationError as err:
         raise UserError(f"{kind}={cfg.get(kind)}: {err}") from None
 
