@@ -10,6 +10,7 @@ mi = pytest.importorskip("mitsuba")
 anny = pytest.importorskip("anny")
 trimesh = pytest.importorskip("trimesh")
 
+STUDIO = (0.8, 0.8, 0.78)  # linear RGB of the studio backdrop
 SKIN, BLUE, RED, GREEN = (0.8, 0.55, 0.42), (0.1, 0.25, 0.7), (0.7, 0.1, 0.08), (0.15, 0.5, 0.2)
 
 
@@ -29,6 +30,7 @@ def render(
     trousers=None,
     mask_of="garment",
     body=True,
+    studio=False,
 ):
     """(rgb (res, res, 3) uint8 sRGB, mask (res, res) bool) of the dressed body."""
     mi.set_variant("scalar_rgb")
@@ -38,7 +40,7 @@ def render(
     def rgb(c):
         return {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(c)}}
 
-    def scene(mask: bool):
+    def scene(mask: bool, dict_only: bool = False):
         black = rgb((0, 0, 0))
         back = rgb((0.85, 0.85, 0.82))
         if clutter is not None:
@@ -75,7 +77,7 @@ def render(
                 "type": "ply",
                 "filename": str(scene_dir / "garment.ply"),
                 "to_world": pose,
-                "bsdf": black if mask else rgb(garment),
+                "bsdf": black if mask or garment is None else rgb(garment),
             },
             "back": {
                 "type": "rectangle",
@@ -85,6 +87,8 @@ def render(
         }
         if not body:
             del d["body"]
+        if garment is None:  # no shirt: the bare body (and the trousers)
+            del d["garment"]
         if trousers is not None:
             d["trousers"] = {
                 "type": "ply",
@@ -101,9 +105,17 @@ def render(
                 "direction": [0.3, 1.0, -0.4],
                 "irradiance": {"type": "rgb", "value": 2.2},
             }
-        return mi.load_dict(d)
+        return d if dict_only else mi.load_dict(d)
 
-    img = np.asarray(mi.render(scene(False)))[..., :3]
+    if studio:  # a photo studio's seamless backdrop: composited from the alpha, noise-free
+        d = scene(False, dict_only=True)
+        del d["back"]
+        d["sensor"]["film"]["pixel_format"] = "rgba"
+        rgba = np.asarray(mi.render(mi.load_dict(d)))
+        alpha = np.clip(rgba[..., 3:4], 0, 1)
+        img = rgba[..., :3] * alpha + (1 - alpha) * np.array(STUDIO)
+    else:
+        img = np.asarray(mi.render(scene(False)))[..., :3]
     cover = np.asarray(mi.render(scene(True)))[..., 0]
     srgb = (np.clip(img, 0, 1) ** (1 / 2.2) * 255 + 0.5).astype(np.uint8)
     return srgb, cover >= 0.5

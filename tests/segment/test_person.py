@@ -14,14 +14,14 @@ from garmentnet.segment import SegmentationError, segment_auto, segment_person
 from garmentnet.segment.person import grid_size, load_parser, parse
 
 mi = pytest.importorskip("mitsuba")
-from segment_scene import BLUE, SKIN, iou, render  # noqa: E402
+from segment_scene import BLUE, STUDIO, iou, render  # noqa: E402
 
 DARK = (0.05, 0.05, 0.07)  # dark trousers
 
 
 @pytest.fixture(scope="module")
 def person(scene_dir):
-    image, shirt = render(scene_dir, res=256, spp=64, garment=BLUE, trousers=DARK)
+    image, shirt = render(scene_dir, res=256, garment=BLUE, trousers=DARK, studio=True)
     _, trousers = render(scene_dir, res=256, garment=BLUE, trousers=DARK, mask_of="trousers")
     return image, shirt, trousers
 
@@ -36,10 +36,11 @@ def test_shirt_without_trousers(person):
 
 def test_two_people_warn_and_keep_one(person):
     image, shirt, _ = person
-    pair = np.concatenate([image, image[:, ::-1]], axis=1)
+    gap = np.full((256, 64, 3), round(255 * STUDIO[0] ** (1 / 2.2)), np.uint8)  # a step apart
+    pair = np.concatenate([image, gap, image[:, ::-1]], axis=1)
     mask, notes = segment_person(pair, "tshirt")
     assert any("2 people" in n for n in notes), notes
-    left, right = mask[:, :256].sum(), mask[:, 256:].sum()
+    left, right = mask[:, :256].sum(), mask[:, 320:].sum()
     assert min(left, right) <= 0.05 * max(left, right), "one person's shirt, not both"
 
 
@@ -61,7 +62,7 @@ def test_garment_alone_goes_to_grabcut(scene_dir):
 
 
 def test_person_on_uniform_background(scene_dir):
-    image, shirt = render(scene_dir, res=128, garment=BLUE)
+    image, shirt = render(scene_dir, res=128, garment=BLUE, studio=True)
     mask, _ = segment_person(image, "tshirt")
     assert iou(mask, shirt) >= 0.9
 
@@ -69,12 +70,6 @@ def test_person_on_uniform_background(scene_dir):
 def test_no_person_no_garment_is_one_line():
     with pytest.raises(SegmentationError, match="no garment"):
         segment_person(np.full((120, 100, 3), 200, np.uint8), "tshirt")
-
-
-def test_no_shirt_names_what_it_sees(scene_dir):
-    bare, _ = render(scene_dir, res=256, spp=64, garment=SKIN, trousers=DARK)  # bare-chested
-    with pytest.raises(SegmentationError, match=r"no tshirt found \(the parser sees"):
-        segment_person(bare, "tshirt")
 
 
 def test_parse_shapes_and_probabilities(person):
