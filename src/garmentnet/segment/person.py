@@ -55,11 +55,12 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 WEIGHTS = Path(__file__).with_name("parser.pt")
-# The parser's classes that make each garment. A T-shirt is the upper garment alone (trousers
-# and skirts stay out). A dress is the dress class *and* what the parser calls a top or a skirt
-# on the same person: the small parser often splits a dress at the waist (measured on CCP's
-# dresses: IoU 0.50 with the dress class alone, 0.83 with the three; docs/real_photos.md).
-GARMENT_CLASSES = {"tshirt": ("upper",), "dress": ("dress", "upper", "lower")}
+# The parser's classes that make each garment. The small parser often confuses a T-shirt over a
+# skirt with a dress and splits a dress at the waist, so a T-shirt is the upper garment or a
+# dress (trousers, shorts and skirts stay out), and a dress is the dress, top and skirt classes
+# together. Measured on CCP (docs/real_photos.md): T-shirts 0.71 -> 0.75 mean IoU (lowest photo
+# 0.00 -> 0.27), dresses 0.50 -> 0.83 at an intermediate parser.
+GARMENT_CLASSES = {"tshirt": ("upper", "dress"), "dress": ("dress", "upper", "lower")}
 PERSON_MIN = 0.002  # skin + hair below 0.2 % of the photo: no person in it
 SECOND_PERSON = 0.25  # another person ≥ 25 % of the kept one's area: several people
 SKIN_SHARE = 0.03  # a region is a person when ≥ 3 % of it is skin or hair
