@@ -5,15 +5,9 @@ it occludes the garment), a gray ground plane at ``z = ground_z`` (world z up, m
 ``sunsky`` emitter, seen by V cameras (front and back on the pelvis normal, jittered in yaw and
 pitch). Each view yields an sRGB image and the mask of the *visible* garment pixels.
 
-Array conventions (float32 unless said):
-
-    camera  (V, 10)  origin xyz, target xyz, up xyz, horizontal fov in degrees (world frame)
-    light   (4,)     unit sun direction xyz (pointing towards the sun, z > 0), turbidity
-    color   (3,)     garment diffuse albedo, linear RGB in [0, 1]
-
-Pelvis frame: ``root`` is the world-from-root (anny ``cmu_mb`` ``Hips``) 4x4. In anny's rest pose
-the Hips frame is the identity and the body faces -y (nose and toes have the smallest y), so the
-pelvis normal is ``-root[:3, 1]`` (:data:`FORWARD_ROOT`).
+The cameras, the sun and the colour are drawn by :mod:`~garmentnet.synth.render.draws` (its
+docstring has the array conventions and the pelvis frame); the looks (texture, skin tone,
+indoor light) by :mod:`~garmentnet.synth.render.appearance`.
 
 The mask comes from a second scene where only the garment emits (unit radiance, camera rays
 only, box filter): each pixel holds the garment's visible coverage fraction, thresholded at 0.5.
