@@ -82,6 +82,35 @@ def _put(params, key: str, array: np.ndarray) -> None:
     params[key] = type(params[key])(array)
 
 
+def _mesh(mi, name, faces, bsdf, n_vertices, emitter=None, uv=None):
+    """An in-memory Mitsuba mesh of ``faces`` (vertices set per render), with texture
+    coordinates ``uv`` (n, 2) when given."""
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict(bsdf)
+    if emitter is not None:
+        props["emitter"] = mi.load_dict(emitter)
+    # smooth normals for shading; the mask's emitter must see the geometric (winding) one
+    m = mi.Mesh(
+        name, n_vertices, len(faces), props=props, has_vertex_normals=emitter is None,
+        has_vertex_texcoords=uv is not None,
+    )  # fmt: skip
+    params = mi.traverse(m)
+    _put(params, "faces", faces.ravel())  # applied with the first vertices
+    if uv is not None:
+        _put(params, "vertex_texcoords", uv.ravel())
+    return m
+
+
+def _diffuse(mi, rgb, two_sided=False, texture=False) -> dict:
+    """A diffuse BSDF of a flat colour, or of a texture replaced per sample (the looks)."""
+    albedo = {"type": "rgb", "value": list(rgb)}
+    if texture:
+        blank = np.full((TEXTURE_SIZE, TEXTURE_SIZE, 3), 0.5, np.float32)
+        albedo = {"type": "bitmap", "bitmap": mi.Bitmap(blank), "raw": True}
+    d = {"type": "diffuse", "reflectance": albedo}
+    return {"type": "twosided", "bsdf": d} if two_sided else d  # cloth shows its inside
+
+
 class Renderer:
     """Two Mitsuba scenes (shaded and mask) built on the first :meth:`render` for a fixed
     garment/body topology; later calls only move vertices, cameras, sun and colour through
@@ -115,28 +144,10 @@ class Renderer:
 
     def _build(self, mi, gf: np.ndarray, bf: np.ndarray) -> None:
         def mesh(name, faces, bsdf, n_vertices, emitter=None, uv=None):
-            props = mi.Properties()
-            props["bsdf"] = mi.load_dict(bsdf)
-            if emitter is not None:
-                props["emitter"] = mi.load_dict(emitter)
-            # smooth normals for shading; the mask's emitter must see the geometric (winding) one
-            m = mi.Mesh(
-                name, n_vertices, len(faces), props=props, has_vertex_normals=emitter is None,
-                has_vertex_texcoords=uv is not None,
-            )  # fmt: skip
-            params = mi.traverse(m)
-            _put(params, "faces", faces.ravel())  # applied with the first vertices
-            if uv is not None:
-                _put(params, "vertex_texcoords", uv.ravel())
-            return m
+            return _mesh(mi, name, faces, bsdf, n_vertices, emitter, uv)
 
         def diffuse(rgb, two_sided=False, texture=False):
-            albedo = {"type": "rgb", "value": list(rgb)}
-            if texture:  # replaced per sample (render's appearance)
-                blank = np.full((TEXTURE_SIZE, TEXTURE_SIZE, 3), 0.5, np.float32)
-                albedo = {"type": "bitmap", "bitmap": mi.Bitmap(blank), "raw": True}
-            d = {"type": "diffuse", "reflectance": albedo}
-            return {"type": "twosided", "bsdf": d} if two_sided else d  # cloth shows its inside
+            return _diffuse(mi, rgb, two_sided, texture)
 
         def scene(integrator, rfilter, garment, extra):
             film = {
