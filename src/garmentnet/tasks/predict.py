@@ -1,7 +1,8 @@
 """predict(cfg): a photo, a photo pair or a video -> garment mesh(es), masks, preview, timings.
 
-Stages (each timed in ``predict.json``, milliseconds): ``segmentation`` (GrabCut auto /
-scribbles / the user's mask; video: propagated from the first frame), ``preprocessing`` (the
+Stages (each timed in ``predict.json``, milliseconds): ``segmentation`` (auto: the human
+parser, its warnings in ``segmentation_notes``; grabcut / scribbles / the user's mask; video:
+auto parses every frame, the others are propagated from the first frame), ``preprocessing`` (the
 generator's crop_resize: 5 px padding, zero background, 64×64), ``network``, ``mesh_assembly``
 (offsets + template, or + closest body vertices for GfB), ``interpenetration`` (Alg. 1, when a
 body is dressed) and ``export`` (the garment mesh(es), masks, network input, sequence .npz);
