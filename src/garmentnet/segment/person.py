@@ -128,6 +128,8 @@ def refine(photo: np.ndarray, margin_of, *, side: int = REFINE_SIDE, iterations:
         cut = grabcut(small, seeds, iterations=iterations)
     except SegmentationError:  # no sure background or no garment seed: keep the parser's mask
         cut = m > 0
+    if cut.sum() < 0.5 * (m > 0).sum():  # the colours disagree with most of the parser's garment
+        cut = m > 0  # (a grey photo, a garment the colour of its surroundings): keep the parser's
     return resized_mask(cut, photo.shape[:2])
 
 
@@ -178,13 +180,16 @@ def _one_person(labels: np.ndarray, cls: tuple[int, ...], notes: list[str]) -> n
     person = cv2.morphologyEx(person.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
     comp, areas = _components(person)
     skin_hair = np.isin(labels, [PARSER_CLASSES.index("skin"), PARSER_CLASSES.index("hair")])
+    garment = np.isin(labels, cls)
     people = [
         i for i in range(1, len(areas)) if (skin_hair & (comp == i)).sum() >= SKIN_SHARE * areas[i]
     ]
     if not people:
         return np.ones(labels.shape, bool)
-    garment_px = [int(((comp == i) & np.isin(labels, cls)).sum()) for i in people]
+    garment_px = [int(((comp == i) & garment).sum()) for i in people]
     keep = people[int(np.argmax(garment_px))]
+    if max(garment_px) < 0.3 * garment.sum():  # the skin test found no one who wears much of
+        return np.ones(labels.shape, bool)  # the garment (a grey photo): keep the whole photo
     others = [i for i in people if i != keep and areas[i] >= SECOND_PERSON * areas[keep]]
     if others:
         notes.append(
