@@ -3,6 +3,8 @@ parser, trousers), rendered by Mitsuba with its exact garment mask. Imported by 
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -16,6 +18,80 @@ SKIN, BLUE, RED, GREEN = (0.8, 0.55, 0.42), (0.1, 0.25, 0.7), (0.7, 0.1, 0.08), 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:
     return float((a & b).sum() / max(1, (a | b).sum()))
+
+
+def rgb(c):
+    return {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(c)}}
+
+
+def _scene(scene_dir, o, mask: bool, dict_only: bool = False):
+    """The scene dict (or scene) of :func:`render`'s options ``o``; ``mask``: the emitter pass."""
+    T = mi.ScalarTransform4f
+    black = rgb((0, 0, 0))
+    back = rgb((0.85, 0.85, 0.82))
+    if o.clutter is not None:
+        back = {
+            "type": "diffuse",
+            "reflectance": {
+                "type": "bitmap",
+                "bitmap": mi.Bitmap(o.clutter),
+                "filter_type": "nearest",
+            },
+        }
+    d = {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 1} if mask else {"type": "direct"},
+        "sensor": {
+            "type": "perspective",
+            "fov": 28,
+            "to_world": T().look_at(origin=[0, -2.2, 0.32], target=[0, 0, 0.3], up=[0, 0, 1]),
+            "film": {
+                "type": "hdrfilm",
+                "width": o.res,
+                "height": o.res,
+                "rfilter": {"type": "box"},
+            },
+            "sampler": {"type": "independent", "sample_count": o.spp},
+        },
+        "body": {
+            "type": "ply",
+            "filename": str(scene_dir / "body.ply"),
+            "to_world": o.pose,
+            "bsdf": black if mask else rgb(SKIN),
+        },
+        "garment": {
+            "type": "ply",
+            "filename": str(scene_dir / "garment.ply"),
+            "to_world": o.pose,
+            "bsdf": black if mask or o.garment is None else rgb(o.garment),
+        },
+        "back": {
+            "type": "rectangle",
+            "bsdf": black if mask else back,
+            "to_world": T().translate([0, 0.6, 0.3]).rotate([1, 0, 0], 90).scale(1.5),
+        },
+    }
+    if not o.body:
+        del d["body"]
+    if o.garment is None:  # no shirt: the bare body (and the trousers)
+        del d["garment"]
+    if o.trousers is not None:
+        d["trousers"] = {
+            "type": "ply",
+            "filename": str(scene_dir / "trousers.ply"),
+            "to_world": o.pose,
+            "bsdf": black if mask else rgb(o.trousers),
+        }
+    if mask:
+        d[o.mask_of]["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": 1.0}}
+    else:
+        d["ambient"] = {"type": "constant", "radiance": {"type": "rgb", "value": 0.35}}
+        d["key"] = {
+            "type": "directional",
+            "direction": [0.3, 1.0, -0.4],
+            "irradiance": {"type": "rgb", "value": 2.2},
+        }
+    return d if dict_only else mi.load_dict(d)
 
 
 def render(
@@ -34,78 +110,12 @@ def render(
 ):
     """(rgb (res, res, 3) uint8 sRGB, mask (res, res) bool) of the dressed body."""
     mi.set_variant("scalar_rgb")
-    T = mi.ScalarTransform4f
-    pose = T().translate([shift, 0.0, 0.0]).rotate([0, 0, 1], yaw)
-
-    def rgb(c):
-        return {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(c)}}
+    pose = mi.ScalarTransform4f().translate([shift, 0.0, 0.0]).rotate([0, 0, 1], yaw)
+    o = SimpleNamespace(res=res, spp=spp, pose=pose, garment=garment, clutter=clutter,
+                        trousers=trousers, mask_of=mask_of, body=body)  # fmt: skip
 
     def scene(mask: bool, dict_only: bool = False):
-        black = rgb((0, 0, 0))
-        back = rgb((0.85, 0.85, 0.82))
-        if clutter is not None:
-            back = {
-                "type": "diffuse",
-                "reflectance": {
-                    "type": "bitmap",
-                    "bitmap": mi.Bitmap(clutter),
-                    "filter_type": "nearest",
-                },
-            }
-        d = {
-            "type": "scene",
-            "integrator": {"type": "path", "max_depth": 1} if mask else {"type": "direct"},
-            "sensor": {
-                "type": "perspective",
-                "fov": 28,
-                "to_world": T().look_at(origin=[0, -2.2, 0.32], target=[0, 0, 0.3], up=[0, 0, 1]),
-                "film": {
-                    "type": "hdrfilm",
-                    "width": res,
-                    "height": res,
-                    "rfilter": {"type": "box"},
-                },
-                "sampler": {"type": "independent", "sample_count": spp},
-            },
-            "body": {
-                "type": "ply",
-                "filename": str(scene_dir / "body.ply"),
-                "to_world": pose,
-                "bsdf": black if mask else rgb(SKIN),
-            },
-            "garment": {
-                "type": "ply",
-                "filename": str(scene_dir / "garment.ply"),
-                "to_world": pose,
-                "bsdf": black if mask or garment is None else rgb(garment),
-            },
-            "back": {
-                "type": "rectangle",
-                "bsdf": black if mask else back,
-                "to_world": T().translate([0, 0.6, 0.3]).rotate([1, 0, 0], 90).scale(1.5),
-            },
-        }
-        if not body:
-            del d["body"]
-        if garment is None:  # no shirt: the bare body (and the trousers)
-            del d["garment"]
-        if trousers is not None:
-            d["trousers"] = {
-                "type": "ply",
-                "filename": str(scene_dir / "trousers.ply"),
-                "to_world": pose,
-                "bsdf": black if mask else rgb(trousers),
-            }
-        if mask:
-            d[mask_of]["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": 1.0}}
-        else:
-            d["ambient"] = {"type": "constant", "radiance": {"type": "rgb", "value": 0.35}}
-            d["key"] = {
-                "type": "directional",
-                "direction": [0.3, 1.0, -0.4],
-                "irradiance": {"type": "rgb", "value": 2.2},
-            }
-        return d if dict_only else mi.load_dict(d)
+        return _scene(scene_dir, o, mask, dict_only)
 
     if studio:  # a photo studio's seamless backdrop: composited from the alpha, noise-free
         d = scene(False, dict_only=True)
