@@ -19,19 +19,12 @@ from __future__ import annotations
 import numpy as np
 
 from garmentnet.segment.ccp import PARSER_CLASSES
+from garmentnet.synth.render.appearance import SKIN_TONES
+from garmentnet.synth.render.draws import linear_to_srgb
 
 __all__ = ["render_parsing_samples"]
 
 SIZE = (320, 200)  # (H, W): parser_train's stored size
-SKIN_TONES = np.array(  # linear RGB, light to dark
-    [
-        [0.70, 0.48, 0.38],
-        [0.56, 0.38, 0.30],
-        [0.42, 0.26, 0.18],
-        [0.24, 0.14, 0.09],
-        [0.12, 0.07, 0.05],
-    ]
-)
 
 
 def _trousers_faces(body_v: np.ndarray, body_f: np.ndarray) -> np.ndarray:
@@ -142,8 +135,7 @@ def render_parsing_samples(
         rgba = _render(mi, parts, cam, size, spp, colors, light)
         alpha = np.clip(rgba[..., 3:4], 0, 1)
         linear = np.clip(rgba[..., :3] + (1 - alpha) * _backdrop(rng, h, w), 0, 1)
-        srgb = np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * linear ** (1 / 2.4) - 0.055)
-        photos[i] = np.clip(np.rint(srgb * 255), 0, 255).astype(np.uint8)
+        photos[i] = np.clip(np.rint(linear_to_srgb(linear) * 255), 0, 255).astype(np.uint8)
         for name, _, _ in parts:  # later parts lie on top: garment and trousers over the body
             cover = _render(mi, parts, cam, size, 4, mask_of=name)[..., 0]
             labels[i][cover >= 0.5] = cls[name]
