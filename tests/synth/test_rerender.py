@@ -28,3 +28,30 @@ def test_rerender_keeps_the_cloth_and_changes_the_looks(tiny_dataset, tmp_path):
         np.asarray(plain.arrays["images"][:], float) - np.asarray(looks.arrays["images"][:], float)
     )
     assert diff[masks_plain].mean() > 10  # other looks
+
+
+def test_rerender_draws_add_renders_of_each_frame(tiny_dataset, tmp_path):
+    src = open_dataset(tiny_dataset)
+    out = open_dataset(rerender(tiny_dataset, tmp_path / "d2", seed=2, spp=4, draws=2))
+    validate(out.root)
+    assert len(out) == 2 * len(src)
+    assert out.manifest["config"]["render"]["draws"] == 2
+    for name in ("garment", "body_vertices", "sequence", "frame", "root"):
+        a, b = np.asarray(out.arrays[name][:]), np.asarray(src.arrays[name][:])
+        assert np.array_equal(a[0::2], b) and np.array_equal(a[1::2], b)
+    cams = np.asarray(out.arrays["camera"][:])
+    assert np.array_equal(cams[0::2], np.asarray(src.arrays["camera"][:]))  # the first draw: SRC's
+    assert not np.allclose(cams[1::2], cams[0::2])  # the second: a new camera on the pelvis normal
+    # the new camera still looks at the garment: as much of the image is cloth as in the first draw
+    fill = (np.asarray(out.arrays["masks"][:]) > 0).mean(axis=(2, 3))
+    assert np.allclose(fill[1::2], fill[0::2], atol=0.25)
+
+
+def test_rerender_refuses_zero_draws(tiny_dataset, tmp_path):
+    import pytest
+
+    from garmentnet.synth.rerender import RerenderError
+
+    with pytest.raises(RerenderError, match="draws"):
+        rerender(tiny_dataset, tmp_path / "d0", draws=0)
+    assert not (tmp_path / "d0").exists()
