@@ -149,11 +149,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--plain", action="store_true", help="the paper's look, not randomized")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--spp", type=int, default=None)
-    ap.add_argument("--draws", type=int, default=1, help="renders per sample (camera, sun, colour anew)")
+    ap.add_argument(
+        "--draws", type=int, default=1, help="renders per sample (camera, sun, colour anew)"
+    )
     a = ap.parse_args(argv)
     if (Path(a.dst) / MANIFEST).exists() or (Path(a.dst) / SHARDS).exists():
         print(f"{a.dst}: resuming (shards already written are kept)")
-    one_line_errors(rerender)(a.src, a.dst, randomize=not a.plain, seed=a.seed, spp=a.spp, draws=a.draws)
+    one_line_errors(rerender)(
+        a.src, a.dst, randomize=not a.plain, seed=a.seed, spp=a.spp, draws=a.draws
+    )
     return 0
 
 
