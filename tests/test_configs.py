@@ -43,7 +43,7 @@ def test_twelve_paper_experiments_and_the_baseline():
 def test_every_option_composes_and_resolves(group, option):
     cfg = compose_train([f"{group}={option}"])
     container = OmegaConf.to_container(cfg, resolve=True)
-    assert container["data"]["representation"] in ("gfg", "gfb", "gfb_fixed")
+    assert container["data"]["representation"] in ("gfg", "gfb", "gfb_fixed", "gfb_blend")
     assert (
         "_target_" in container["data"]
         and "_target_" in container["model"]

@@ -65,7 +65,7 @@ class GarmentModule(L.LightningModule):
         optimizer: optimizer config (``_target_`` + kwargs, without ``params``).
         scheduler: optional LR scheduler config (without ``optimizer``).
         num_vertices, num_faces, faces_hash, garment: the template the module is tied to.
-        representation: ``gfg`` | ``gfb`` | ``gfb_fixed``; space: ``full`` | ``pca``; n_components: l (pca).
+        representation: ``gfg`` | ``gfb`` | ``gfb_fixed`` | ``gfb_blend``; space: ``full`` | ``pca``; n_components: l (pca).
         std_mode: the normalizer's std mode; input, views, num_views: what is fed.
         media_every_n_epochs: TensorBoard images / mesh renders every n validation epochs (0: off).
         config: the resolved run config, kept for provenance (plain containers).

@@ -61,6 +61,7 @@ def test_sequence_split_on_tiny(ds):
         ("front+back", "silhouette", "gfb"),
         ("front+back", "rgb", "gfg"),
         ("front", "rgb", "gfb_fixed"),
+        ("front", "rgb", "gfb_blend"),
     ],
 )
 def test_samples(ds, views, inp, rep):
@@ -88,6 +89,10 @@ def test_samples(ds, views, inp, rep):
     elif rep == "gfb_fixed":  # this frame's body at the template's closest reference-body vertex
         np.testing.assert_array_equal(
             s["anchor"].numpy(), ds.arrays["body_vertices"][1][d.fixed_closest]
+        )
+    elif rep == "gfb_blend":  # this frame's body through the reference body's blend weights
+        np.testing.assert_allclose(
+            s["anchor"].numpy(), d.blend @ ds.arrays["body_vertices"][1], atol=1e-6
         )
     else:
         body, closest = ds.arrays["body_vertices"][1], ds.arrays["body_closest"][1]

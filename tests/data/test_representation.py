@@ -10,10 +10,12 @@ from garmentnet.data.format import open_dataset
 from garmentnet.data.representation import (
     Normalizer,
     anchors,
+    blend_weights,
     fixed_closest,
     from_offsets,
     to_offsets,
 )
+from garmentnet.geometry.mesh import uniform_laplacian
 
 
 @pytest.fixture(scope="module")
@@ -83,6 +85,42 @@ def test_gfb_fixed_anchor_is_one_body_vertex_per_garment_vertex_in_every_frame(
     off_paper = to_offsets(sample["garment"], paper)
     jump_paper = np.linalg.norm(off_paper[:, e[:, 0]] - off_paper[:, e[:, 1]], axis=-1).max()
     assert jump_fixed < jump_paper
+
+
+def test_gfb_blend_anchors_move_with_the_body_and_keep_neighbours_together(sample, tiny_dataset):
+    template = open_dataset(tiny_dataset).template
+    v, ref = template["vertices"], template["body_vertices"]
+    w = blend_weights(v, ref)
+    assert w.shape == (len(v), len(ref))
+    np.testing.assert_allclose(np.asarray(w.sum(1)).ravel(), 1.0, rtol=1e-6)
+    assert (w.getnnz(axis=1) == 64).all() and w.data.min() >= 0.0
+    # the nearest body vertex weighs most; on the reference body the anchor stays near the
+    # closest vertex (within the 6 cm blend), not somewhere across the body
+    closest = fixed_closest(template)
+    assert (np.asarray(w.argmax(axis=1)).ravel() == closest).mean() > 0.95
+    a0 = anchors("gfb_blend", body_vertices=ref, blend=w)
+    assert np.linalg.norm(a0 - ref[closest], axis=-1).max() < 0.06
+    # batched numpy, torch and unbatched give the same anchors; the round trip is exact
+    a = anchors("gfb_blend", body_vertices=sample["body"], blend=w)
+    assert a.shape == (len(sample["body"]), len(v), 3) and a.dtype == sample["body"].dtype
+    at = anchors("gfb_blend", body_vertices=torch.from_numpy(sample["body"]), blend=w)
+    np.testing.assert_allclose(at.numpy(), a, atol=1e-6)
+    np.testing.assert_allclose(
+        anchors("gfb_blend", body_vertices=sample["body"][1], blend=w), a[1], atol=1e-7
+    )
+    off = to_offsets(sample["garment"], a)
+    np.testing.assert_allclose(from_offsets(off, a), sample["garment"], atol=1e-6)
+    # one anchor per vertex jumps between body parts (armpit, shoulder) and steps from body
+    # vertex to body vertex; the blended anchor field is smooth over the garment (its uniform
+    # Laplacian, the gap between a vertex's anchor and its neighbours' mean, is far smaller)
+    lap = uniform_laplacian(template["faces"], len(v))
+    fixed = anchors("gfb_fixed", body_vertices=sample["body"], body_closest=closest)
+    rough = {
+        k: np.linalg.norm(lap @ x[1], axis=-1).mean() for k, x in (("fixed", fixed), ("blend", a))
+    }
+    assert rough["blend"] < 0.5 * rough["fixed"]
+    with pytest.raises(ValueError, match="blend"):
+        anchors("gfb_blend", body_vertices=ref)
 
 
 def test_unknown_representation():

@@ -123,6 +123,36 @@ def test_gfb_decoding_on_a_body(ds):
         assert np.abs(rec - (t["vertices"] + [0.1, -0.2, 0.3])).max() < 1e-6
 
 
+def test_gfb_blend_decoding_follows_the_body(ds):
+    """gfb_blend: offsets + the reference blend of the target body's vertices. The template's own
+    blend offsets on its body moved anywhere rebuild the template moved there, through both the
+    predictor's decoding and run() with a TargetBody (whose blend comes from the reference)."""
+    from garmentnet.data.representation import anchors, blend_weights
+
+    t = ds.template
+    ref = t["body_vertices"].astype(np.float64)
+    w = blend_weights(t["vertices"], ref)
+    offsets = t["vertices"] - anchors("gfb_blend", body_vertices=ref, blend=w)
+    p = make_predictor(ds, representation="gfb_blend")
+    moved = ref + [0.1, -0.2, 0.3]
+    rec = p.vertices(offsets, body=moved, blend=w)
+    assert np.abs(rec - (t["vertices"] + [0.1, -0.2, 0.3])).max() < 1e-6
+    # without given weights they are found on the body itself (a mesh of another topology)
+    assert np.abs(p.vertices(offsets, body=ref) - t["vertices"]).max() < 1e-6
+    body = TargetBody(moved[None], t["body_faces"], np.eye(4), {}, reference_vertices=ref)
+    assert body.template_blend(0, t["vertices"]) is body.prepare(
+        t["vertices"], "gfb_blend"
+    ).template_blend(0, t["vertices"])
+    np.testing.assert_allclose(body.template_blend(0, t["vertices"]).toarray()[:5], w.toarray()[:5])
+    img = np.asarray(ds.arrays["images"].take(np.array([0])))[0, 0]
+    mask = np.asarray(ds.arrays["masks"].take(np.array([0])))[0, 0] > 0
+    res = p.run([[img]], [[mask]], body=body, resolve=False)
+    assert res.vertices.shape == (1, *t["vertices"].shape)
+    # an untrained net adds small noise (std 1 cm) to the mean offset (zero): near the blend anchors
+    anchor = anchors("gfb_blend", body_vertices=moved, blend=w)
+    assert np.linalg.norm(res.vertices[0] - anchor, axis=-1).mean() < 0.1
+
+
 def test_run_gfb_on_a_dataset_body_leaves_nothing_inside(ds):
     p = make_predictor(ds, representation="gfb", std=0.02)
     img = np.asarray(ds.arrays["images"].take(np.array([0])))[0, 0]

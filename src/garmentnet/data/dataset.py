@@ -7,7 +7,8 @@ A sample is a dict::
     vertices  (n, 3) float32 metres              the ground-truth garment
     anchor    (n, 3) float32 metres              what offsets are measured from (gfg: the
                                                  template; gfb: body_vertices[body_closest];
-                                                 gfb_fixed: body_vertices[closest₀])
+                                                 gfb_fixed: body_vertices[closest₀];
+                                                 gfb_blend: W · body_vertices)
     index     int                                 the sample's index in the dataset
 
 Splits (:func:`make_split`): ``random`` draws a seeded ``test_fraction`` of the samples (the
@@ -27,7 +28,13 @@ import torch
 from torch.utils.data import Dataset as TorchDataset
 
 from .format import Dataset, DatasetError
-from .representation import BODY_REPRESENTATIONS, REPRESENTATIONS, anchors, fixed_closest
+from .representation import (
+    BODY_REPRESENTATIONS,
+    REPRESENTATIONS,
+    anchors,
+    blend_weights,
+    fixed_closest,
+)
 
 __all__ = [
     "INPUTS",
@@ -151,6 +158,11 @@ class GarmentDataset(TorchDataset):
         self.view_idx = view_indices(ds.manifest["views"], views)
         self.template_vertices = np.asarray(ds.template["vertices"], dtype=np.float32)
         self.fixed_closest = fixed_closest(ds.template) if representation == "gfb_fixed" else None
+        self.blend = (
+            blend_weights(ds.template["vertices"], ds.template["body_vertices"])
+            if representation == "gfb_blend"
+            else None
+        )
         self.in_memory = bool(in_memory)
         self._images = self._vertices = self._anchors = None
         if self.in_memory:
@@ -187,15 +199,16 @@ class GarmentDataset(TorchDataset):
         verts = arrays["garment"].take(block).astype(np.float32)
         anch = None
         if self.representation in BODY_REPRESENTATIONS:
-            closest = (
-                self.fixed_closest
-                if self.representation == "gfb_fixed"
-                else arrays["body_closest"].take(block)
-            )
+            closest = None
+            if self.representation == "gfb_fixed":
+                closest = self.fixed_closest
+            elif self.representation == "gfb":
+                closest = arrays["body_closest"].take(block)
             anch = anchors(
                 self.representation,
                 body_vertices=arrays["body_vertices"].take(block),
                 body_closest=closest,
+                blend=self.blend,
             ).astype(np.float32)
         return img, verts, anch
 

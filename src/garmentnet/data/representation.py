@@ -12,9 +12,18 @@ DeepGarment regresses vertex *offsets* rather than absolute positions:
 - ``gfb_fixed`` (garment from body, crack-free): ``offset = garment − body_vertices[closest₀]``
   with ``closest₀`` chosen once, the reference body's vertex closest to each template vertex
   (:func:`fixed_closest`, what inference starts from too): neighbouring garment vertices keep
-  neighbouring anchors in every frame, so the offsets are as smooth as the garment.
+  neighbouring anchors in every frame, so the offsets are as smooth as the garment;
+- ``gfb_blend`` (garment from body, the GfB rows): ``offset = garment − W · body_vertices`` with
+  ``W (n, nb)`` a fixed blend of the :data:`BLEND_ANCHORS` reference-body vertices nearest each
+  template vertex, Gaussian in distance (σ = :data:`BLEND_SIGMA_M`; :func:`blend_weights`).
+  One anchor per vertex follows one body part: at the armpit and the shoulder neighbouring
+  garment vertices are anchored to the arm and to the torso, and when the arm moves the
+  input-blind mean offset there shears the cloth. The blend moves the anchors as skinning
+  weights would. Measured on the reproduction T-shirt set, random split, input-blind (mean
+  offset) reconstruction: one anchor MSE 1646 mm², NCS 0.877; the blend of 64 (σ 6 cm)
+  1583 mm², NCS 0.931 (the GfG mean shape: 3702 mm², 0.914). Dress: 1267 / 0.905 → 1196 / 0.920.
 
-Both are ``offset = garment − anchor`` with a per-sample ``anchor (n, 3)``, so the inverse is
+All are ``offset = garment − anchor`` with a per-sample ``anchor (n, 3)``, so the inverse is
 ``garment = offset + anchor``; :func:`anchors` computes the anchor for a batch and works on
 numpy arrays and torch tensors alike.
 
@@ -39,13 +48,19 @@ __all__ = [
     "STD_MODES",
     "Normalizer",
     "anchors",
+    "blend_weights",
     "fixed_closest",
     "from_offsets",
     "to_offsets",
 ]
 
-REPRESENTATIONS = ("gfg", "gfb", "gfb_fixed")
-BODY_REPRESENTATIONS = ("gfb", "gfb_fixed")  # anchored on the body: need body vertices
+REPRESENTATIONS = ("gfg", "gfb", "gfb_fixed", "gfb_blend")
+BODY_REPRESENTATIONS = ("gfb", "gfb_fixed", "gfb_blend")  # anchored on the body: need its vertices
+# gfb_blend's anchors: measured on both reproduction sets (module docstring), k = 8 / 32 / 64 / 128
+# at σ = 2 / 4 / 6 / 8 cm gave blind NCS 0.924 / 0.930 / 0.931 / 0.931 (T-shirt): 64 is where it
+# stops improving, and a wider blend would reach across the body (both arms, the legs for a dress)
+BLEND_ANCHORS = 64
+BLEND_SIGMA_M = 0.06
 STD_MODES = ("axis", "coordinate", "none")
 
 
@@ -54,20 +69,27 @@ def _check_kind(kind: str) -> None:
         raise ValueError(f"representation must be one of {REPRESENTATIONS}, got {kind!r}")
 
 
-def anchors(kind: str, *, template_vertices=None, body_vertices=None, body_closest=None):
+def anchors(
+    kind: str, *, template_vertices=None, body_vertices=None, body_closest=None, blend=None
+):
     """The points offsets are measured from.
 
     ``gfg``: ``template_vertices (n, 3)`` (returned as is, broadcasts over a batch);
     ``gfb``: ``body_vertices (B, nb, 3)`` gathered at ``body_closest (B, n)`` -> ``(B, n, 3)``
     (unbatched ``(nb, 3)`` / ``(n,)`` give ``(n, 3)``); ``gfb_fixed``: the same at one
-    ``body_closest (n,)`` for every sample (:func:`fixed_closest`). numpy in, numpy out; torch in,
-    torch out.
+    ``body_closest (n,)`` for every sample (:func:`fixed_closest`); ``gfb_blend``: ``blend (n, nb)``
+    (:func:`blend_weights`, a scipy sparse matrix) times ``body_vertices (B, nb, 3)`` or ``(nb, 3)``.
+    numpy in, numpy out; torch in, torch out.
     """
     _check_kind(kind)
     if kind == "gfg":
         if template_vertices is None:
             raise ValueError("gfg needs template_vertices")
         return template_vertices
+    if kind == "gfb_blend":
+        if body_vertices is None or blend is None:
+            raise ValueError("gfb_blend needs body_vertices and blend")
+        return _blend(blend, body_vertices)
     if body_vertices is None or body_closest is None:
         raise ValueError(f"{kind} needs body_vertices and body_closest")
     if kind == "gfb_fixed":
@@ -93,6 +115,42 @@ def fixed_closest(template) -> np.ndarray:
     from garmentnet.geometry.proximity import closest_vertices
 
     return closest_vertices(template["vertices"], template["body_vertices"])[0]
+
+
+def blend_weights(
+    template_vertices, body_vertices, *, k: int = BLEND_ANCHORS, sigma: float = BLEND_SIGMA_M
+):
+    """``W (n, nb)`` scipy CSR, rows summing to 1: each template vertex's ``k`` nearest vertices of
+    ``body_vertices (nb, 3)`` (the reference body, same frame), weighted
+    ``exp(−(d² − d_min²) / 2σ²)`` so the nearest weighs most (``gfb_blend``'s anchors)."""
+    import scipy.sparse as sp
+    from scipy.spatial import cKDTree
+
+    body = np.asarray(body_vertices, np.float64)
+    k = min(int(k), len(body))
+    d, j = cKDTree(body).query(np.asarray(template_vertices, np.float64), k=k)
+    d, j = d.reshape(len(d), k), j.reshape(len(j), k)
+    w = np.exp(-(d**2 - d[:, :1] ** 2) / (2.0 * float(sigma) ** 2))
+    w /= w.sum(1, keepdims=True)
+    rows = np.repeat(np.arange(len(j)), k)
+    return sp.csr_matrix((w.ravel(), (rows, j.ravel())), shape=(len(j), len(body)))
+
+
+def _blend(weights, body_vertices):
+    """``weights (n, nb)`` sparse times ``body_vertices (…, nb, 3)`` -> ``(…, n, 3)``."""
+    if isinstance(body_vertices, torch.Tensor):
+        w = weights.tocoo()
+        wt = torch.sparse_coo_tensor(
+            np.stack([w.row, w.col]), w.data, w.shape, dtype=body_vertices.dtype,
+            device=body_vertices.device,
+        )  # fmt: skip
+        flat = body_vertices.movedim(-2, 0).reshape(body_vertices.shape[-2], -1)
+        out = torch.sparse.mm(wt, flat).reshape(w.shape[0], *body_vertices.shape[:-2], 3)
+        return out.movedim(0, -2)
+    body = np.asarray(body_vertices)
+    flat = np.moveaxis(body, -2, 0).reshape(body.shape[-2], -1)
+    out = np.asarray(weights @ flat).reshape(weights.shape[0], *body.shape[:-2], 3)
+    return np.moveaxis(out, 0, -2).astype(body.dtype, copy=False)
 
 
 def to_offsets(garment, anchor):

@@ -108,11 +108,15 @@ def loss_name(loss_cfg: Mapping) -> str:
 
 def row_label(row: Mapping) -> str:
     """The paper's name for a row, e.g. ``GfG-MSE+normals viewMaxPool two views``."""
-    # gfb_fixed is the GfB row as this project trains it (one anchor per vertex, no seams);
-    # gfb, the paper's per-frame closest vertex, is labelled apart so the two never share a slot
-    rep = {"gfg": "GfG", "gfb_fixed": "GfB", "gfb": "GfB(closest)"}.get(
-        str(row.get("representation")), str(row.get("representation"))
-    )
+    # gfb_blend is the GfB row as this project trains it (a fixed blend of body anchors, no
+    # seams); gfb, the paper's per-frame closest vertex, and gfb_fixed, one fixed anchor per
+    # vertex, are labelled apart so they never share a slot
+    rep = {
+        "gfg": "GfG",
+        "gfb_blend": "GfB",
+        "gfb_fixed": "GfB(one anchor)",
+        "gfb": "GfB(closest)",
+    }.get(str(row.get("representation")), str(row.get("representation")))
     loss = str(row.get("loss", ""))
     terms = loss.split("+")
     head = "PCA" if row.get("space") == "pca" or "pca" in terms else "MSE"

@@ -104,11 +104,29 @@ class TargetBody:
             self._trees[key] = self.tree(t).query(np.asarray(template, np.float64), k=1)[1]
         return self._trees[key]
 
-    def prepare(self, template: np.ndarray) -> TargetBody:
-        """Build every frame's KD-tree and template correspondence now (outside the timed
-        mesh assembly: they depend on the body, not on the photo)."""
+    def template_blend(self, t: int, template: np.ndarray):
+        """``gfb_blend``'s anchor weights ``(n, nb)`` (cached): from the reference body (the same
+        for every frame, as in training), or without one from frame t's body."""
+        from garmentnet.data.representation import blend_weights
+
+        key = (
+            "blend"
+            if self.reference_vertices is not None
+            else ("blend", min(t, self.num_frames - 1))
+        )
+        if key not in self._trees:
+            ref = self.reference_vertices if self.reference_vertices is not None else self.frame(t)
+            self._trees[key] = blend_weights(template, ref)
+        return self._trees[key]
+
+    def prepare(self, template: np.ndarray, representation: str = "gfb") -> TargetBody:
+        """Build every frame's KD-tree and template correspondence (or anchor blend) now, outside
+        the timed mesh assembly: they depend on the body, not on the photo."""
         for t in range(self.num_frames):
-            self.template_closest(t, template)
+            if representation == "gfb_blend":
+                self.template_blend(t, template)
+            else:
+                self.template_closest(t, template)
         return self
 
     def output(self, points: np.ndarray) -> np.ndarray:

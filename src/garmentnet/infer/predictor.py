@@ -167,17 +167,26 @@ class Predictor:
         tree=None,
         closest0=None,
         iterations: int = 1,
+        blend=None,
     ) -> np.ndarray:
         """Offsets (n, 3) -> garment vertices (n, 3) float64: gfg adds the template; gfb adds the
         closest vertices of ``body`` (nb, 3) (:func:`garmentnet.infer.dress_body.gfb_vertices`;
         ``tree`` and ``closest0`` are its KD-tree and template correspondence, if known);
-        gfb_fixed adds the template correspondence itself (no re-search: it is its definition)."""
+        gfb_fixed adds the template correspondence itself (no re-search: it is its definition);
+        gfb_blend adds ``blend (n, nb) · body`` (``TargetBody.template_blend``; computed from
+        ``body`` when not given)."""
         from garmentnet.data.representation import anchors, from_offsets
 
         if self.representation == "gfg":
             return from_offsets(offsets, anchors("gfg", template_vertices=self.template_vertices))
         if body is None:
             raise UserError("a gfb checkpoint needs a body to reconstruct the garment on")
+        if self.representation == "gfb_blend":
+            from garmentnet.data.representation import blend_weights
+
+            blend = blend_weights(self.template_vertices, body) if blend is None else blend
+            anchor = anchors("gfb_blend", body_vertices=np.asarray(body, np.float64), blend=blend)
+            return from_offsets(np.asarray(offsets, np.float64), anchor)
         from garmentnet.infer.dress_body import gfb_vertices
 
         if self.representation == "gfb_fixed":
@@ -222,15 +231,18 @@ class Predictor:
         if self.representation in BODY_REPRESENTATIONS and body is None:
             raise UserError("a gfb checkpoint needs a body to reconstruct the garment on")
         if body is not None and self.representation in BODY_REPRESENTATIONS:
-            body.prepare(self.template_vertices)  # per body, not per photo: not assembly time
+            body.prepare(self.template_vertices, self.representation)  # per body: not assembly
         t0 = time.perf_counter()
         if self.representation == "gfg":
             verts = np.stack([self.vertices(o) for o in offsets])
         else:
             verts = np.stack([
                 self.vertices(o, body=body.frame(t), tree=body.tree(t),
-                              closest0=body.template_closest(t, self.template_vertices),
-                              iterations=body.iterations)
+                              closest0=None if self.representation == "gfb_blend"
+                              else body.template_closest(t, self.template_vertices),
+                              iterations=body.iterations,
+                              blend=body.template_blend(t, self.template_vertices)
+                              if self.representation == "gfb_blend" else None)
                 for t, o in enumerate(offsets)
             ])  # fmt: skip
         ms["mesh_assembly"] = 1e3 * (time.perf_counter() - t0)

@@ -337,7 +337,8 @@ def _predict(cfg: DictConfig) -> dict:
         body = load_body(body_settings, garment=predictor.garment,
                          num_frames=1 if kind == "photo" else len(photos), fps=fps or 30.0)  # fmt: skip
         if predictor.representation in BODY_REPRESENTATIONS:
-            body.prepare(predictor.template_vertices)  # KD-trees + template correspondence
+            # KD-trees + template correspondence (or anchor blend)
+            body.prepare(predictor.template_vertices, predictor.representation)
         timings["body"] = ms_since(t0)
 
     ip = cfg.interpenetration
