@@ -19,4 +19,6 @@ memory_limit_gb: 4.0
 on_device: false             # hold the splits on the training device, batches drawn by index there
 augment: true                # mask-aware colour + small affine jitter on the training batches (the
                              # recipe: val MSE 0.40 of blind vs 0.49 without, recipe.json); implies on_device
+mirror: false                # also train on left-right mirrored samples (flipped images, mirrored
+                             # garment labels: data/augment.py MirrorFlip); implies on_device
 target_dtype: float16        # on-device training offsets (evaluation splits stay float32)

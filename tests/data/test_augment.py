@@ -66,3 +66,42 @@ def test_camera_degradations_blur_noise_jpeg_inside_the_mask():
     assert 0.001 < inside.std() < 0.1 and abs(inside.mean() - 0.5) < 0.05
     off = DeviceAugment(color=False, degrees=0, translate=0, scale=(1, 1), p_degrade=0.0)
     assert torch.equal(off(smooth, masks), smooth)
+
+
+def test_mirror_flip_flips_images_and_mirrors_labels_together(tiny_dataset):
+    import numpy as np
+
+    from garmentnet.data.augment import MirrorFlip
+    from garmentnet.data.format import open_dataset
+    from garmentnet.geometry.mirror import mirror_map, reflect
+
+    ds = open_dataset(tiny_dataset)
+    t = ds.template
+    p, _ = mirror_map(t["vertices"], t["faces"])
+    images = torch.rand(4, 2, 3, 64, 64)
+    verts = torch.as_tensor(np.asarray(ds.arrays["garment"][:4]), dtype=torch.float32)
+    anchor = torch.as_tensor(t["vertices"], dtype=torch.float32).expand(4, -1, -1)
+    none = MirrorFlip(p, p=0.0)(images, verts, anchor)
+    assert all(torch.equal(a, b) for a, b in zip(none, (images, verts, anchor), strict=True))
+    img, v, a = MirrorFlip(p, p=1.0)(images, verts, anchor)
+    assert torch.equal(img, images.flip(-1))  # every view, left-right (the width axis)
+    want = np.stack([p @ reflect(x) for x in verts.double().numpy()])
+    np.testing.assert_allclose(v.numpy(), want, atol=1e-5)
+    # the offsets mirror with the labels: (v' - a') = P reflect(v - a), whatever the anchor
+    np.testing.assert_allclose(
+        (v - a).numpy(), np.stack([p @ reflect(x) for x in (verts - anchor).double().numpy()]),
+        atol=1e-5,
+    )  # fmt: skip
+    torch.manual_seed(1)
+    img, v, _ = MirrorFlip(p, p=0.5)(images, verts, anchor)
+    flipped = [bool(torch.equal(img[i], images[i].flip(-1))) for i in range(4)]
+    kept = [bool(torch.equal(img[i], images[i])) for i in range(4)]
+    assert all(f != k for f, k in zip(flipped, kept, strict=True))  # each sample one or the other
+    for i in range(4):  # a sample's label is mirrored exactly when its image is
+        assert torch.equal(v[i], verts[i]) == kept[i]
+
+
+def test_mirror_brings_the_on_device_batches_it_runs_on():
+    from garmentnet.data.datamodule import GarmentDataModule
+
+    assert GarmentDataModule(root="unused", mirror=True).on_device

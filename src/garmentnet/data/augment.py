@@ -23,10 +23,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["DeviceAugment", "make_augment"]
+__all__ = ["DeviceAugment", "MirrorFlip", "make_augment"]
 
 # RGB -> YIQ (NTSC); hue rotates and saturation scales the (I, Q) chroma plane
 _YIQ = torch.tensor(
@@ -166,3 +167,42 @@ def make_augment(spec, *, input: str = "rgb") -> DeviceAugment | None:  # noqa: 
     )
     kwargs.setdefault("silhouette", input == "silhouette")
     return DeviceAugment(**kwargs)
+
+
+class MirrorFlip(nn.Module):
+    """Left-right mirroring of whole samples: ``(images (B, S, C, H, W), vertices (B, n, 3),
+    anchor (B, n, 3)) -> the same, a random ``p`` of the samples mirrored``.
+
+    A flipped image is the image of the mirrored scene (body, garment, gravity and cameras
+    reflected about the body's sagittal plane), a new pose the simulation never produced, so its
+    label is the garment reflected and resampled at the template's vertices
+    (:func:`garmentnet.geometry.mirror.mirror_map`'s ``P``): ``P @ reflect(vertices)``, and the
+    anchor likewise, so every representation's offsets mirror with it. Each view is flipped: the
+    back camera of the mirrored scene sees the flipped back view. ``P`` is (n, n) scipy sparse.
+    """
+
+    def __init__(self, mirror, *, p: float = 0.5, axis: int = 0) -> None:
+        super().__init__()
+        m = mirror.tocoo()
+        idx = torch.as_tensor(np.stack([m.row, m.col]), dtype=torch.int64)
+        self.register_buffer("p_matrix", torch.sparse_coo_tensor(idx, m.data, m.shape).float().coalesce(), persistent=False)  # fmt: skip
+        sign = torch.ones(3)
+        sign[axis] = -1.0
+        self.register_buffer("sign", sign, persistent=False)
+        self.p = float(p)
+
+    def _mirror_points(self, x: torch.Tensor) -> torch.Tensor:
+        b, n, _ = x.shape
+        flat = (x.float() * self.sign).permute(1, 0, 2).reshape(n, b * 3)
+        return torch.sparse.mm(self.p_matrix, flat).reshape(n, b, 3).permute(1, 0, 2).to(x.dtype)
+
+    @torch.no_grad()
+    def forward(self, images: torch.Tensor, vertices: torch.Tensor, anchor: torch.Tensor):
+        on = torch.rand(len(images), device=images.device) < self.p
+        if not on.any():
+            return images, vertices, anchor
+        images, vertices, anchor = images.clone(), vertices.clone(), anchor.clone()
+        images[on] = images[on].flip(-1)
+        vertices[on] = self._mirror_points(vertices[on])
+        anchor[on] = self._mirror_points(anchor[on])
+        return images, vertices, anchor

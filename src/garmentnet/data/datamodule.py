@@ -82,6 +82,9 @@ class GarmentDataModule(L.LightningDataModule):
         on_device: hold the splits on the training device and draw batches there.
         augment: ``False`` | ``True`` | dict of :class:`~garmentnet.data.augment.DeviceAugment`
             kwargs (training split); it runs on on-device batches, so it implies ``on_device``.
+        mirror: also train on left-right mirrored samples (:class:`~garmentnet.data.augment.
+            MirrorFlip`, each training sample with probability 0.5): flipped images labelled with
+            the mirrored garment. Implies ``on_device``.
         target_dtype: dtype of the training split's on-device offsets (``float16``).
         device: device for ``on_device`` (``None``: the trainer's root device, else CPU).
     """
@@ -107,6 +110,7 @@ class GarmentDataModule(L.LightningDataModule):
         memory_limit_gb: float = 4.0,
         on_device: bool = False,
         augment: bool | dict = False,
+        mirror: bool = False,
         target_dtype: str = "float16",
         device: str | None = None,
     ) -> None:
@@ -129,8 +133,9 @@ class GarmentDataModule(L.LightningDataModule):
         self.memory_limit_gb = float(memory_limit_gb)
         # the augmentation runs on batches drawn on the device (kornia on tensors), so it brings
         # the on-device batches with it: without them `augment` would silently do nothing
-        self.on_device = bool(on_device) or bool(augment)
+        self.on_device = bool(on_device) or bool(augment) or bool(mirror)
         self.augment = augment
+        self.mirror = bool(mirror)
         self.target_dtype = str(target_dtype)
         self.device = device
         self.device_batches: dict = {}
@@ -235,6 +240,19 @@ class GarmentDataModule(L.LightningDataModule):
             return trainer.strategy.root_device
         return torch.device("cpu")
 
+    def _mirror(self):
+        """The training split's :class:`MirrorFlip` (``None`` without ``mirror``)."""
+        if not self.mirror:
+            return None
+        from garmentnet.geometry.mirror import mirror_map
+
+        from .augment import MirrorFlip
+
+        t = self.open().template
+        p, err = mirror_map(t["vertices"], t["faces"])
+        log.info("mirrored samples: the template is symmetric to %.1f mm (mean)", 1e3 * err.mean())
+        return MirrorFlip(p)
+
     def _device_batches(self, name: str, *, shuffle: bool, batch_size: int):
         from .augment import make_augment
         from .device_batches import DeviceBatches
@@ -250,6 +268,7 @@ class GarmentDataModule(L.LightningDataModule):
                 device=device,
                 target_dtype=self.target_dtype if train else "float32",
                 augment=make_augment(self.augment, input=self.input) if train else None,
+                mirror=self._mirror() if train else None,
                 seed=self.seed,
             )
             log.info("%s split on %s: %.1f MB", name, device, self.device_batches[key].nbytes / 1e6)

@@ -50,6 +50,7 @@ class DeviceBatches:
             for evaluation, so reported metrics are not quantized).
         augment: an ``(images (B,S,3,H,W) float, masks (B,S,H,W) bool) -> images`` callable run
             on the device (``None``: no augmentation).
+        mirror: a :class:`~garmentnet.data.augment.MirrorFlip` (``None``: no mirrored samples).
         seed: seeds the epoch permutations.
     """
 
@@ -63,6 +64,7 @@ class DeviceBatches:
         device: str | torch.device = "cpu",
         target_dtype: torch.dtype | str = torch.float16,
         augment=None,
+        mirror=None,
         seed: int = 0,
         block_size: int = 1024,
     ) -> None:
@@ -76,6 +78,7 @@ class DeviceBatches:
         self.device = torch.device(device)
         self.target_dtype = target_dtype
         self.augment = augment
+        self.mirror = mirror
         self.seed = int(seed)
         self.epoch = 0
         self.input = dataset.input
@@ -168,9 +171,12 @@ class DeviceBatches:
             anchor = self.template.expand(len(idx), -1, -1)
         else:
             anchor = self.anchors.index_select(0, idx)
+        vertices = off + anchor
+        if self.mirror is not None:
+            x, vertices, anchor = self.mirror(x, vertices, anchor)
         return {
             "images": x.contiguous(),
-            "vertices": off + anchor,
+            "vertices": vertices,
             "anchor": anchor,
             "index": self.index.index_select(0, idx),
         }
