@@ -144,8 +144,9 @@ def _reason_gfb(item, budget: str) -> str:
                                "GfG's network learned more from the image; GfB's is close to its baseline.")
         )  # fmt: skip
     return text + (
-        f" Trained on {budget}; our GfB reference is the closest body vertex of the reference "
-        "body (88–90 % agree with the true closest vertex on held-out frames)."
+        f" Trained on {budget}; our GfB anchors are a fixed blend of the 64 reference-body "
+        "vertices nearest each garment vertex (the paper's anchor is the closest body vertex of "
+        "each frame, a row of its own: GfB(closest))."
     )
 
 
