@@ -24,7 +24,9 @@ DOCS=${DOCS:-docs}
 TSHIRT=datasets/tshirt-$SIZE
 DRESS=datasets/dress-$SIZE
 case "$SIZE" in
-  repro) TRAINER=${TRAINER:-cpu}; EPOCHS_TSHIRT=${EPOCHS_TSHIRT:-16}; EPOCHS_DRESS=${EPOCHS_DRESS:-32} ;;
+  # three renders per frame (conf/size/repro*.yaml): 6 and 11 epochs are the optimizer steps that
+  # 16 and 32 epochs were on one render per frame, which keeps the 3 h budget on 2 cores
+  repro) TRAINER=${TRAINER:-cpu}; EPOCHS_TSHIRT=${EPOCHS_TSHIRT:-6}; EPOCHS_DRESS=${EPOCHS_DRESS:-11} ;;
   paper) TRAINER=${TRAINER:-gpu}; EPOCHS_TSHIRT=${EPOCHS_TSHIRT:-100}; EPOCHS_DRESS=${EPOCHS_DRESS:-100} ;;
   *) echo "SIZE=$SIZE: must be repro or paper" >&2; exit 2 ;;
 esac
@@ -90,7 +92,7 @@ for stage in "${STAGES[@]}"; do
       stamp "writing $DOCS/results.md"
       $PY -m garmentnet.eval.report --eval-dir "$OUT/eval" --docs "$DOCS" --size "$SIZE" \
         --train-dir "$OUT/train" --sensitivity "$OUT/sensitivity/sensitivity.json" \
-        --recipe bench/results/recipe.json \
+        --recipe bench/results/recipe.json --data-recipe bench/results/data_recipe.json \
         --epochs "tshirt=$EPOCHS_TSHIRT,dress=$EPOCHS_DRESS,batch=32" ;;
     *) echo "stage $stage: must be one of generate train evaluate sensitivity report" >&2; exit 2 ;;
   esac

@@ -192,10 +192,12 @@ def build_report(
     train_dir: Path | None = None,
     sensitivity: Path | None = None,
     recipe: Path | None = None,
+    data_recipe: Path | None = None,
 ) -> Path:
     """``train_dir``: the sweeps' run directories (learning curves); ``sensitivity``: the
     ``sensitivity.json`` of :mod:`garmentnet.eval.sensitivity` (its figure beside it);
-    ``recipe``: ``bench/results/recipe.json`` (the recipe's measured curves)."""
+    ``recipe``: ``bench/results/recipe.json`` (the recipe's measured curves); ``data_recipe``:
+    ``bench/results/data_recipe.json`` (renders per frame, mirroring, steps, GfB anchors)."""
     from garmentnet.eval import report_text
 
     splits = {
@@ -231,7 +233,8 @@ def build_report(
             figs["sensitivity"] = figures / "sensitivity.png"
     recipe = _read_json(recipe)
     text = report_text.page(splits, checks, figs, docs=docs, size=size, epochs=epochs,
-                            sensitivity=stances, recipe=recipe)  # fmt: skip
+                            sensitivity=stances, recipe=recipe,
+                            data_recipe=_read_json(data_recipe))  # fmt: skip
     return atomic_write_text(docs / "results.md", text)
 
 
@@ -257,11 +260,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--train-dir", type=Path, help="the sweeps' runs (learning curves)")
     parser.add_argument("--sensitivity", type=Path, help="eval.sensitivity's sensitivity.json")
     parser.add_argument("--recipe", type=Path, help="bench/results/recipe.json (bench_recipe.py)")
+    parser.add_argument("--data-recipe", type=Path, help="bench/results/data_recipe.json")
     args = parser.parse_args(argv)
     try:
         path = build_report(args.eval_dir, args.docs, size=args.size, epochs=args.epochs,
                             train_dir=args.train_dir, sensitivity=args.sensitivity,
-                            recipe=args.recipe)  # fmt: skip
+                            recipe=args.recipe, data_recipe=args.data_recipe)  # fmt: skip
     except (FileNotFoundError, KeyError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

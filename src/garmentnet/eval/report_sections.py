@@ -2,16 +2,19 @@
 training recipe and its measured curves, and the stance sensitivity check.
 
 Each function takes what :mod:`garmentnet.eval.report` read (evaluate rows, the JSON of
-``bench/bench_recipe.py`` and of :mod:`garmentnet.eval.sensitivity`) and returns Markdown lines
+``bench/bench_recipe.py``, of ``bench/bench_data_recipe.py`` and of
+:mod:`garmentnet.eval.sensitivity`) and returns Markdown lines
 whose sentences follow the numbers.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 __all__ = [
-    "TARGETS", "recipe_section", "sensitivity_section", "split_section", "targets_section",
+    "TARGETS", "data_recipe_section", "recipe_section", "sensitivity_section", "split_section",
+    "targets_section",
 ]  # fmt: skip
 
 # (split, experiment) -> the largest test MSE / blind MSE that counts as having read the image
@@ -84,6 +87,32 @@ def recipe_section(recipe: dict | None, figure_rel: str | None) -> list[str]:
         )
     if figure_rel:
         out += ["", f"![Validation curves per recipe]({figure_rel})"]
+    return out
+
+
+def data_recipe_section(result: dict) -> list[str]:
+    """The main rows trained on one and on three renders per simulated frame, with and without
+    mirrored samples, for several step counts; GfB with one anchor and with the blend."""
+    m = result["machine"]
+    out = [
+        "Measured by `bench/bench_data_recipe.py` (`bench/results/data_recipe.json`) on "
+        f"{m['cpu']} ({m['logical_cpus']} cores), {result['split']} split, one run after the "
+        "other: the same simulated cloth rendered once (`d1`) and three times per frame (`d3`, "
+        "`synth.rerender --draws 3`), test MSE against each test split's own input-blind and "
+        "k-NN baselines (the two datasets' test frames differ; the ratio compares).",
+        "",
+        "| variant | data | epochs | optimizer steps | test MSE (mm²) | / blind | NCS (blind) | "
+        "k-NN MSE | train s |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, v in result["variants"].items():
+        seconds = f"{v['train_seconds']:.0f}" if v.get("train_seconds") else "—"
+        knn = f"{v['knn_mse']:.0f}" + ("" if v["beats_knn"] else " (not beaten)")
+        out.append(
+            f"| {name} | `{Path(v['data']).name}` | {v['epochs']} | {v['optimizer_steps']} | "
+            f"{v['mse_mean']:.0f} ± {v['mse_std']:.0f} | {v['mse_over_blind']:.2f} | "
+            f"{v['ncs_mean']:.3f} ({v['baseline_ncs']:.3f}) | {knn} | {seconds} |"
+        )
     return out
 
 

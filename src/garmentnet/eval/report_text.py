@@ -301,10 +301,12 @@ CAPTIONS = {
 }
 
 
-def _training_and_figures(figs: dict, docs: Path, sensitivity, recipe) -> list[str]:
+def _training_and_figures(figs: dict, docs: Path, sensitivity, recipe, data_recipe) -> list[str]:
     recipe_png = docs / "figures" / "training_recipe.png"
     recipe_rel = _rel(recipe_png, docs) if recipe_png.is_file() else None
     out = ["## Training recipe", "", *report_sections.recipe_section(recipe, recipe_rel), ""]
+    if data_recipe:
+        out += ["### What the data buys", "", *report_sections.data_recipe_section(data_recipe), ""]
     if figs.get("learning_curves"):
         out += ["### Learning curves of the main rows", "",
                 f"![Validation MSE and NCS against optimizer steps]({_rel(figs['learning_curves'], docs)})",
@@ -330,9 +332,11 @@ def page(
     epochs: str = "",
     sensitivity: dict | None = None,
     recipe: dict | None = None,
+    data_recipe: dict | None = None,
 ) -> str:
     """The page; ``epochs`` like ``"tshirt=8,dress=16"`` (what the script trained);
-    ``sensitivity`` / ``recipe``: the JSON of the stance check and of ``bench_recipe.py``."""
+    ``sensitivity`` / ``recipe`` / ``data_recipe``: the JSON of the stance check, of
+    ``bench_recipe.py`` and of ``bench_data_recipe.py``."""
     n_epochs = parse_epochs(epochs)
     out = [*_how_to_rebuild(size), *_setup(splits["random"], size, n_epochs)]
     out += [
@@ -350,7 +354,7 @@ def page(
             *report_sections.split_section(splits, checks),
             "",
         ]
-    out += _training_and_figures(figs, docs, sensitivity, recipe)
+    out += _training_and_figures(figs, docs, sensitivity, recipe, data_recipe)
     return "\n".join(out).rstrip() + "\n"
 
 

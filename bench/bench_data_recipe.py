@@ -1,0 +1,94 @@
+"""What the data buys a model: renders per frame, mirrored samples, optimizer steps, GfB anchors.
+
+Trains the paper's main rows on the same simulated cloth rendered once per frame (``--d1``) and
+three times per frame (``--d3``: ``python -m garmentnet.synth.rerender D1_SOURCE D3 --draws 3``),
+with and without mirrored samples (``data.mirror``), for a few epoch counts, and the GfB row with
+one anchor per vertex and with the blend (``representation=gfb_fixed|gfb_blend``); evaluates each
+on its test split (random split, the input-blind and k-NN baselines of the same split) with
+``evaluate.py``. The ratio to blind is the figure that compares across the two datasets: their
+test frames differ (a random split keeps a frame's renders together).
+
+    python bench/bench_data_recipe.py --d1 DATASET --d3 DATASET [--only NAME ...] [--out DIR]
+
+Writes bench/results/data_recipe.json. Runs go to DIR/<variant>/, their evaluation to
+DIR/eval/<variant>/; a variant already evaluated there is not rerun.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from benchlib import machine_info
+
+from garmentnet.atomic import atomic_write_text
+
+REPO = Path(__file__).resolve().parents[1]
+# name -> (dataset key, epochs, train.py overrides)
+VARIANTS = {
+    "gfg_d1_e16": ("d1", 16, ["experiment=t1_gfg_full"]),
+    "gfg_d1_e16_mirror": ("d1", 16, ["experiment=t1_gfg_full", "data.mirror=true"]),
+    "gfg_d1_e48": ("d1", 48, ["experiment=t1_gfg_full"]),  # the optimizer steps of d3_e16
+    "gfg_d3_e6": ("d3", 6, ["experiment=t1_gfg_full"]),  # ~ the optimizer steps of d1_e16
+    "gfg_d3_e16": ("d3", 16, ["experiment=t1_gfg_full"]),
+    "gfg_d3_e16_mirror": ("d3", 16, ["experiment=t1_gfg_full", "data.mirror=true"]),
+    "gfb_fixed_d1_e16": ("d1", 16, ["experiment=t1_gfb_full", "representation=gfb_fixed"]),
+    "gfb_blend_d1_e16": ("d1", 16, ["experiment=t1_gfb_full", "representation=gfb_blend"]),
+}
+FIELDS = ("experiment", "representation", "mse_mean", "mse_std", "ncs_mean", "ncs_std",
+          "baseline_mse", "baseline_ncs", "knn_mse", "knn_ncs", "knn_k", "n_train", "n_test")  # fmt: skip
+
+
+def run_variant(name: str, data: str, epochs: int, overrides: list[str], out: Path) -> dict:
+    run, ev = out / name, out / "eval" / name
+    if not (ev / "results.csv").is_file():
+        args = [sys.executable, str(REPO / "train.py"), f"data.root={data}",
+                f"trainer.max_epochs={epochs}", "callbacks=best_weights", "media_every_n_epochs=0",
+                "trainer.enable_progress_bar=false", f"hydra.run.dir={run}", *overrides]  # fmt: skip
+        start = time.perf_counter()
+        subprocess.run(args, cwd=REPO, check=True, capture_output=True, text=True)
+        (run / "seconds.txt").write_text(f"{time.perf_counter() - start:.1f}\n")
+        subprocess.run([sys.executable, str(REPO / "evaluate.py"),
+                        f"ckpt_glob={run}/checkpoints/best.ckpt", f"out_dir={ev}", "figures=false"],
+                       cwd=REPO, check=True, capture_output=True, text=True)  # fmt: skip
+    row = next(csv.DictReader(open(ev / "results.csv")))
+    rec = {k: row[k] for k in FIELDS}
+    for k in FIELDS[2:]:
+        rec[k] = float(rec[k])
+    rec["mse_over_blind"] = round(rec["mse_mean"] / rec["baseline_mse"], 3)
+    rec["beats_knn"] = rec["mse_mean"] < rec["knn_mse"]
+    seconds = run / "seconds.txt"
+    rec["train_seconds"] = float(seconds.read_text()) if seconds.is_file() else None
+    steps = -(-int(rec["n_train"] * 0.95) // 32) * epochs  # batch 32, 5 % held out for validation
+    return {"data": data, "epochs": epochs, "overrides": overrides, "optimizer_steps": steps} | rec
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--d1", required=True, help="one render per simulated frame")
+    p.add_argument("--d3", required=True, help="the same frames, three renders each")
+    p.add_argument("--only", nargs="*", default=list(VARIANTS))
+    p.add_argument("--out", default="logs/bench/data_recipe")
+    a = p.parse_args()
+    out = Path(a.out) if Path(a.out).is_absolute() else REPO / a.out
+    result = {"machine": machine_info(os.getloadavg()), "split": "random", "variants": {}}
+    for name in a.only:
+        key, epochs, overrides = VARIANTS[name]
+        print(f"{name} ...", flush=True)
+        v = run_variant(name, getattr(a, key), epochs, overrides, out)
+        result["variants"][name] = v
+        print(f"  test MSE {v['mse_mean']:.0f} ({v['mse_over_blind']} x blind), NCS "
+              f"{v['ncs_mean']:.3f} (blind {v['baseline_ncs']:.3f})", flush=True)  # fmt: skip
+    path = REPO / "bench" / "results" / "data_recipe.json"
+    atomic_write_text(path, json.dumps(result, indent=2) + "\n")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
