@@ -38,6 +38,8 @@ VARIANTS = {
     "gfg_d3_e6": ("d3", 6, ["experiment=t1_gfg_full"]),  # ~ the optimizer steps of d1_e16
     "gfg_d3_e16": ("d3", 16, ["experiment=t1_gfg_full"]),
     "gfg_d3_e16_mirror": ("d3", 16, ["experiment=t1_gfg_full", "data.mirror=true"]),
+    # the early-fusion baseline at the rows' lr 1e-3 never leaves the blind plateau (docs/results.md)
+    "cc_lr3e-4": ("d1", 16, ["experiment=t1_gfg_full_channelconcat", "optimizer.lr=3e-4"]),
     "gfb_fixed_d1_e16": ("d1", 16, ["experiment=t1_gfb_full", "representation=gfb_fixed"]),
     "gfb_blend_d1_e16": ("d1", 16, ["experiment=t1_gfb_full", "representation=gfb_blend"]),
 }
