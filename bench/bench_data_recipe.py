@@ -67,7 +67,7 @@ def run_variant(name: str, data: str, epochs: int, overrides: list[str], out: Pa
     rec["beats_knn"] = rec["mse_mean"] < rec["knn_mse"]
     seconds = run / "seconds.txt"
     rec["train_seconds"] = float(seconds.read_text()) if seconds.is_file() else None
-    steps = -(-int(rec["n_train"] * 0.95) // 32) * epochs  # batch 32, 5 % held out for validation
+    steps = -(-int(rec["n_train"]) // 32) * epochs  # batch 32, counted as docs/results.md does
     return {"data": data, "epochs": epochs, "overrides": overrides, "optimizer_steps": steps} | rec
 
 

@@ -167,6 +167,8 @@ def figure(meshes: list[dict], path: Path, size: int = 128, cols: int = 4) -> No
 
     from garmentnet.infer.preview import GARMENT_RGB, _overlay, panel, render_mesh
 
+    if not meshes:  # no checkpoint of this garment was given
+        return
     rows = []
     for m in meshes:
         photo = m["photo"]
