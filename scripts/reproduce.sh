@@ -10,6 +10,9 @@
 #   SIZE=paper  the paper's scale on a GPU: TRAINER=gpu, 100 epochs (generate on a cluster first:
 #               see conf/size/paper.yaml; DATA_JOBS only sets the local processes)
 #   CMU=FILE    the CMU trial added to the six built-in motions (default: the shared fixture)
+#   DRAWS=3     three renders per simulated frame (datasets/*-d3); with 16 T-shirt epochs (864
+#               steps) t1_gfg_full reached 0.33 x blind MSE (bench/results/data_recipe.json),
+#               ~3x the training time of the default: a GPU (TRAINER=gpu) or a larger CPU
 #
 # Every stage skips work already done (a dataset with a manifest, a table with a done marker),
 # so an interrupted run continues where it stopped.
@@ -21,17 +24,20 @@ CMU=${CMU:-../shared/fixtures/cmu/01_01.bvh}
 DATA_JOBS=${DATA_JOBS:-2}
 OUT=${OUT:-logs/reproduce/$SIZE}
 DOCS=${DOCS:-docs}
-TSHIRT=datasets/tshirt-$SIZE
-DRESS=datasets/dress-$SIZE
+# DRAWS renders per simulated frame (render.draws). On the 2-core CPU the 3 h budget allows ~300
+# optimizer steps per row, where three renders buy nothing over one and cost ~20 min of rendering;
+# with the steps to use them (a GPU: DRAWS=3 TRAINER=gpu) they do (docs/performance.md)
+DRAWS=${DRAWS:-1}
+SUFFIX=$([ "$DRAWS" -gt 1 ] && echo "-d$DRAWS" || true)
+TSHIRT=datasets/tshirt-$SIZE$SUFFIX
+DRESS=datasets/dress-$SIZE$SUFFIX
 case "$SIZE" in
-  # three renders per frame (conf/size/repro*.yaml): 6 and 11 epochs are the optimizer steps that
-  # 16 and 32 epochs were on one render per frame, which keeps the 3 h budget on 2 cores
-  repro) TRAINER=${TRAINER:-cpu}; EPOCHS_TSHIRT=${EPOCHS_TSHIRT:-6}; EPOCHS_DRESS=${EPOCHS_DRESS:-11} ;;
+  repro) TRAINER=${TRAINER:-cpu}; EPOCHS_TSHIRT=${EPOCHS_TSHIRT:-16}; EPOCHS_DRESS=${EPOCHS_DRESS:-32} ;;
   paper) TRAINER=${TRAINER:-gpu}; EPOCHS_TSHIRT=${EPOCHS_TSHIRT:-100}; EPOCHS_DRESS=${EPOCHS_DRESS:-100} ;;
   *) echo "SIZE=$SIZE: must be repro or paper" >&2; exit 2 ;;
 esac
 TRAIN_JOBS=${TRAIN_JOBS:-2}
-STANCES=datasets/tshirt-$SIZE-stances
+STANCES=datasets/tshirt-$SIZE-stances$SUFFIX
 STAGES=("$@"); [ ${#STAGES[@]} -eq 0 ] && STAGES=(generate train evaluate sensitivity report)
 SPLITS=(random sequence)
 stamp() { echo "[$(date -u +%H:%M:%S)] $*"; }
@@ -44,7 +50,8 @@ generate() {  # garment out_dir size [overrides...]
   stamp "generating $out"
   $PY generate.py -m garment="$garment" size="$size" out_dir="$out" "motion.files=$files" \
     jobs="$DATA_JOBS" job="range(0,$DATA_JOBS)" hydra/launcher=joblib \
-    hydra.launcher.n_jobs="$DATA_JOBS" hydra.sweep.dir="$OUT/generate/$garment" "$@"
+    hydra.launcher.n_jobs="$DATA_JOBS" hydra.sweep.dir="$OUT/generate/$garment" \
+    render.draws="$DRAWS" "$@"
 }
 
 train_table() {  # split table dataset epochs

@@ -9,5 +9,3 @@ motion:
   names: [walk, run, jump, turn, dance, boxing]
   max_frames: 48
   chunk_frames: 24
-render:
-  draws: 3             # as the T-shirt set (conf/size/repro.yaml)
