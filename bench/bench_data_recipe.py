@@ -38,12 +38,15 @@ VARIANTS = {
     "gfg_d3_e6": ("d3", 6, ["experiment=t1_gfg_full"]),  # ~ the optimizer steps of d1_e16
     "gfg_d3_e16": ("d3", 16, ["experiment=t1_gfg_full"]),
     "gfg_d3_e16_mirror": ("d3", 16, ["experiment=t1_gfg_full", "data.mirror=true"]),
+    "gfg_d3_e16_sequence": ("d3", 16, ["experiment=t1_gfg_full", "data.split=sequence"]),
+    "compact_d3_e16": ("d3", 16, ["experiment=t1_gfg_full_compact"]),
+    "gfb_blend_d3_e16": ("d3", 16, ["experiment=t1_gfb_full"]),
     # the early-fusion baseline at the rows' lr 1e-3 never leaves the blind plateau (docs/results.md)
     "cc_lr3e-4": ("d1", 16, ["experiment=t1_gfg_full_channelconcat", "optimizer.lr=3e-4"]),
     "gfb_fixed_d1_e16": ("d1", 16, ["experiment=t1_gfb_full", "representation=gfb_fixed"]),
     "gfb_blend_d1_e16": ("d1", 16, ["experiment=t1_gfb_full", "representation=gfb_blend"]),
 }
-FIELDS = ("experiment", "representation", "mse_mean", "mse_std", "ncs_mean", "ncs_std",
+FIELDS = ("experiment", "representation", "split", "mse_mean", "mse_std", "ncs_mean", "ncs_std",
           "baseline_mse", "baseline_ncs", "knn_mse", "knn_ncs", "knn_k", "n_train", "n_test")  # fmt: skip
 
 
@@ -61,7 +64,7 @@ def run_variant(name: str, data: str, epochs: int, overrides: list[str], out: Pa
                        cwd=REPO, check=True, capture_output=True, text=True)  # fmt: skip
     row = next(csv.DictReader(open(ev / "results.csv")))
     rec = {k: row[k] for k in FIELDS}
-    for k in FIELDS[2:]:
+    for k in FIELDS[3:]:
         rec[k] = float(rec[k])
     rec["mse_over_blind"] = round(rec["mse_mean"] / rec["baseline_mse"], 3)
     rec["beats_knn"] = rec["mse_mean"] < rec["knn_mse"]
@@ -79,7 +82,7 @@ def main() -> None:
     p.add_argument("--out", default="logs/bench/data_recipe")
     a = p.parse_args()
     out = Path(a.out) if Path(a.out).is_absolute() else REPO / a.out
-    result = {"machine": machine_info(os.getloadavg()), "split": "random", "variants": {}}
+    result = {"machine": machine_info(os.getloadavg()), "variants": {}}
     for name in a.only:
         key, epochs, overrides = VARIANTS[name]
         print(f"{name} ...", flush=True)

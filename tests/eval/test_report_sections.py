@@ -6,7 +6,7 @@ from garmentnet.eval.report_sections import data_recipe_section
 
 
 def _variant(**kw):
-    v = {"data": "/x/tshirt-repro-d3", "epochs": 6, "optimizer_steps": 324, "mse_mean": 1579.4,
+    v = {"data": "/x/tshirt-repro-d3", "split": "random", "epochs": 6, "optimizer_steps": 324, "mse_mean": 1579.4,
          "mse_std": 1291.0, "mse_over_blind": 0.451, "ncs_mean": 0.9351, "baseline_ncs": 0.911,
          "knn_mse": 2398.0, "beats_knn": True, "train_seconds": 229.0}  # fmt: skip
     return v | kw
@@ -15,7 +15,6 @@ def _variant(**kw):
 def test_each_variant_is_a_row_and_a_row_that_loses_to_knn_says_so():
     result = {
         "machine": {"cpu": "a CPU", "logical_cpus": 2},
-        "split": "random",
         "variants": {
             "gfg_d3_e6": _variant(),
             "gfg_d1_e16": _variant(
@@ -32,7 +31,7 @@ def test_each_variant_is_a_row_and_a_row_that_loses_to_knn_says_so():
     rows = [line for line in lines if line.startswith("| gfg_")]
     assert len(rows) == 2
     assert rows[0] == (
-        "| gfg_d3_e6 | `tshirt-repro-d3` | 6 | 324 | 1579 ± 1291 | 0.45 | 0.935 (0.911) | 2398 | 229 |"
+        "| gfg_d3_e6 | `tshirt-repro-d3` | random | 6 | 324 | 1579 ± 1291 | 0.45 | 0.935 (0.911) | 2398 | 229 |"
     )
     assert "2400 (not beaten)" in rows[1] and rows[1].endswith("| — |")
     assert "a CPU (2 cores)" in lines[0]

@@ -96,20 +96,20 @@ def data_recipe_section(result: dict) -> list[str]:
     m = result["machine"]
     out = [
         "Measured by `bench/bench_data_recipe.py` (`bench/results/data_recipe.json`) on "
-        f"{m['cpu']} ({m['logical_cpus']} cores), {result['split']} split, one run after the "
-        "other: the same simulated cloth rendered once (`d1`) and three times per frame (`d3`, "
+        f"{m['cpu']} ({m['logical_cpus']} cores), one run after the other: the same simulated cloth rendered once (`d1`) and three times per frame (`d3`, "
         "`synth.rerender --draws 3`), test MSE against each test split's own input-blind and "
         "k-NN baselines (the two datasets' test frames differ; the ratio compares).",
         "",
-        "| variant | data | epochs | optimizer steps | test MSE (mm²) | / blind | NCS (blind) | "
-        "k-NN MSE | train s |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| variant | data | split | epochs | optimizer steps | test MSE (mm²) | / blind | "
+        "NCS (blind) | k-NN MSE | train s |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, v in result["variants"].items():
         seconds = f"{v['train_seconds']:.0f}" if v.get("train_seconds") else "—"
         knn = f"{v['knn_mse']:.0f}" + ("" if v["beats_knn"] else " (not beaten)")
         out.append(
-            f"| {name} | `{Path(v['data']).name}` | {v['epochs']} | {v['optimizer_steps']} | "
+            f"| {name} | `{Path(v['data']).name}` | {v['split']} | {v['epochs']} | "
+            f"{v['optimizer_steps']} | "
             f"{v['mse_mean']:.0f} ± {v['mse_std']:.0f} | {v['mse_over_blind']:.2f} | "
             f"{v['ncs_mean']:.3f} ({v['baseline_ncs']:.3f}) | {knn} | {seconds} |"
         )
