@@ -8,7 +8,11 @@ on its test split (random split, the input-blind and k-NN baselines of the same 
 ``evaluate.py``. The ratio to blind is the figure that compares across the two datasets: their
 test frames differ (a random split keeps a frame's renders together).
 
-    python bench/bench_data_recipe.py --d1 DATASET --d3 DATASET [--only NAME ...] [--out DIR]
+    python bench/bench_data_recipe.py [--d1 DATASET] [--d3 DATASET] [--only NAME ...] [--out DIR]
+
+The defaults are ``make reproduce``'s T-shirt set and its re-render: a missing ``--d3`` is made
+from ``--d1`` (about 25 min on the 2-core CPU); without ``--d1`` the benchmark says so and skips
+(``make bench`` before ``make reproduce``). All variants take about 1 h 30 min there.
 
 Writes bench/results/data_recipe.json. Runs go to DIR/<variant>/, their evaluation to
 DIR/eval/<variant>/; a variant already evaluated there is not rerun.
@@ -76,12 +80,22 @@ def run_variant(name: str, data: str, epochs: int, overrides: list[str], out: Pa
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--d1", required=True, help="one render per simulated frame")
-    p.add_argument("--d3", required=True, help="the same frames, three renders each")
+    p.add_argument("--d1", default="datasets/tshirt-repro", help="one render per frame")
+    p.add_argument("--d3", default="datasets/tshirt-repro-d3", help="its frames, 3 renders each")
     p.add_argument("--only", nargs="*", default=list(VARIANTS))
     p.add_argument("--out", default="logs/bench/data_recipe")
     a = p.parse_args()
     out = Path(a.out) if Path(a.out).is_absolute() else REPO / a.out
+    d1, d3 = (Path(d) if Path(d).is_absolute() else REPO / d for d in (a.d1, a.d3))
+    if not (d1 / "manifest.json").is_file():
+        print(f"bench_data_recipe: {a.d1}: no dataset (make reproduce generates it); skipped")
+        return
+    if not (d3 / "manifest.json").is_file():
+        from garmentnet.synth.rerender import rerender
+
+        print(f"{a.d3}: re-rendering {a.d1} three times per frame", flush=True)
+        rerender(d1, d3, draws=3, seed=3)
+    a.d1, a.d3 = str(d1), str(d3)
     result = {"machine": machine_info(os.getloadavg()), "variants": {}}
     for name in a.only:
         key, epochs, overrides = VARIANTS[name]
