@@ -14,7 +14,8 @@ The defaults are ``make reproduce``'s T-shirt set and its re-render: a missing `
 from ``--d1`` (about 25 min on the 2-core CPU); without ``--d1`` the benchmark says so and skips
 (``make bench`` before ``make reproduce``). All variants take about 1 h 30 min there.
 
-Writes bench/results/data_recipe.json. Runs go to DIR/<variant>/, their evaluation to
+Writes bench/results/data_recipe.json and docs/figures/gfb_anchors.png (GfB test samples with one
+anchor and with the blend). Runs go to DIR/<variant>/, their evaluation to
 DIR/eval/<variant>/; a variant already evaluated there is not rerun.
 """
 
@@ -64,7 +65,8 @@ def run_variant(name: str, data: str, epochs: int, overrides: list[str], out: Pa
         subprocess.run(args, cwd=REPO, check=True, capture_output=True, text=True)
         (run / "seconds.txt").write_text(f"{time.perf_counter() - start:.1f}\n")
         subprocess.run([sys.executable, str(REPO / "evaluate.py"),
-                        f"ckpt_glob={run}/checkpoints/best.ckpt", f"out_dir={ev}", "figures=false"],
+                        f"ckpt_glob={run}/checkpoints/best.ckpt", f"out_dir={ev}", "figures=false",
+                        "samples=3"],
                        cwd=REPO, check=True, capture_output=True, text=True)  # fmt: skip
     row = next(csv.DictReader(open(ev / "results.csv")))
     rec = {k: row[k] for k in FIELDS}
@@ -76,6 +78,42 @@ def run_variant(name: str, data: str, epochs: int, overrides: list[str], out: Pa
     rec["train_seconds"] = float(seconds.read_text()) if seconds.is_file() else None
     steps = -(-int(rec["n_train"]) // 32) * epochs  # batch 32, counted as docs/results.md does
     return {"data": data, "epochs": epochs, "overrides": overrides, "optimizer_steps": steps} | rec
+
+
+def gfb_figure(
+    out: Path, path: Path, one: str = "gfb_fixed_d1_e16", blend: str = "gfb_blend_d1_e16"
+):
+    """Test samples of the GfB row: ground truth, one anchor per vertex, the blend (same split)."""
+    import numpy as np
+
+    from garmentnet.eval.figures import _plt, draw_mesh, save_figure
+
+    det = {}
+    for name in (one, blend):
+        files = sorted((out / "eval" / name).glob("details_*.npz"))
+        if not files or "sample_pred" not in np.load(files[0]):
+            return None
+        det[name] = np.load(files[0])
+    a, b = det[one], det[blend]
+    if not np.array_equal(a["sample_index"], b["sample_index"]):
+        return None
+    n = len(a["sample_pred"])
+    fig, axes = _plt().subplots(n, 4, figsize=(8.8, 2.4 * n), dpi=100, squeeze=False)
+    for i in range(n):
+        axes[i, 0].imshow(a["sample_images"][i][0], interpolation="nearest")
+        axes[i, 0].set_axis_off()
+        gt = a["sample_gt"][i]
+        for j, (title, verts) in enumerate([("ground truth", gt), ("one anchor (gfb_fixed)",
+                                            a["sample_pred"][i]), ("blend (gfb_blend)", b["sample_pred"][i])]):  # fmt: skip
+            draw_mesh(axes[i, 1 + j], verts, a["faces"])
+            if j:
+                title += f"\n{float(((verts - gt) ** 2).sum(-1).mean() * 1e6):.0f} mm²"
+            axes[i, 1 + j].set_title(title, fontsize=7)
+    fig.suptitle(
+        "t1_gfb_full test samples: GfB with one anchor per vertex and with the blend", fontsize=9
+    )
+    fig.tight_layout()
+    return save_figure(fig, path)
 
 
 def main() -> None:
@@ -106,6 +144,9 @@ def main() -> None:
               f"{v['ncs_mean']:.3f} (blind {v['baseline_ncs']:.3f})", flush=True)  # fmt: skip
     path = REPO / "bench" / "results" / "data_recipe.json"
     atomic_write_text(path, json.dumps(result, indent=2) + "\n")
+    fig = gfb_figure(out, REPO / "docs" / "figures" / "gfb_anchors.png")
+    if fig:
+        print(f"wrote {fig}")
     print(f"wrote {path}")
 
 

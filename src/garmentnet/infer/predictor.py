@@ -195,6 +195,19 @@ class Predictor:
             offsets, self.template_vertices, body, tree, closest0=closest0, iterations=iterations
         )[0]
 
+    def _frame_vertices(self, offsets: np.ndarray, body, t: int) -> np.ndarray:
+        """Frame t's garment: gfg on the template, gfb on ``body``'s frame t (its KD-tree, and
+        the template correspondence or anchor blend cached by :meth:`TargetBody.prepare`)."""
+        if self.representation == "gfg":
+            return self.vertices(offsets)
+        t_vertices = self.template_vertices
+        if self.representation == "gfb_blend":
+            return self.vertices(
+                offsets, body=body.frame(t), blend=body.template_blend(t, t_vertices)
+            )
+        return self.vertices(offsets, body=body.frame(t), tree=body.tree(t),
+                             closest0=body.template_closest(t, t_vertices), iterations=body.iterations)  # fmt: skip
+
     # -- the whole reconstruction ----------------------------------------------------------------
     def run(
         self,
@@ -233,18 +246,7 @@ class Predictor:
         if body is not None and self.representation in BODY_REPRESENTATIONS:
             body.prepare(self.template_vertices, self.representation)  # per body: not assembly
         t0 = time.perf_counter()
-        if self.representation == "gfg":
-            verts = np.stack([self.vertices(o) for o in offsets])
-        else:
-            verts = np.stack([
-                self.vertices(o, body=body.frame(t), tree=body.tree(t),
-                              closest0=None if self.representation == "gfb_blend"
-                              else body.template_closest(t, self.template_vertices),
-                              iterations=body.iterations,
-                              blend=body.template_blend(t, self.template_vertices)
-                              if self.representation == "gfb_blend" else None)
-                for t, o in enumerate(offsets)
-            ])  # fmt: skip
+        verts = np.stack([self._frame_vertices(o, body, t) for t, o in enumerate(offsets)])
         ms["mesh_assembly"] = 1e3 * (time.perf_counter() - t0)
 
         if smooth and len(verts) > 1:
