@@ -270,7 +270,7 @@ class Generator:
     def render_frame(self, garment_w, body_w, body_faces, root, rng) -> dict | None:
         r = self.cfg.render
         cam = self.cfg.garment.camera
-        cameras = render_lib.sample_views(
+        draw = render_lib.sample_draw(
             rng,
             root,
             yaw_deg=r.yaw_deg,
@@ -279,8 +279,7 @@ class Generator:
             fov_deg=cam.fov_deg,
             target_offset=tuple(cam.target_offset),
         )
-        light = render_lib.sample_light(rng)
-        color = render_lib.sample_color(rng)
+        cameras = draw["camera"]
         appearance = sample_appearance(rng, len(cameras), r.randomize)
         rgb, mask = render_lib.render_views(
             garment_w,
@@ -288,8 +287,8 @@ class Generator:
             body_w,
             body_faces,
             cameras,
-            light,
-            color,
+            draw["light"][0],
+            draw["color"][0],
             resolution=r.resolution,
             spp=r.spp,
             variant=r.variant,
@@ -306,16 +305,13 @@ class Generator:
         garment = apply(inv, garment_w.astype(np.float64)).astype(np.float32)
         body = apply(inv, body_w.astype(np.float64)).astype(np.float32)
         closest, _ = closest_vertices(garment, body)
-        views = len(cameras)
         return {
             "images": np.stack([c[0] for c in crops]),
             "masks": np.stack([c[1] for c in crops]),
             "garment": garment,
             "body_vertices": body,
             "body_closest": closest.astype(np.int32),
-            "camera": np.asarray(cameras, np.float32),
-            "light": np.repeat(np.asarray(light, np.float32)[None], views, axis=0),
-            "color": np.repeat(np.asarray(color, np.float32)[None], views, axis=0),
+            **draw,
             "root": root.astype(np.float32),
             "appearance": appearance,
         }

@@ -42,20 +42,14 @@ class RerenderError(GarmentnetError):
     """A re-render was asked for something it cannot do; the message says what."""
 
 
-def _new_draw(rng, root: np.ndarray, n_views: int, render_cfg: dict) -> dict:
+def _new_draw(rng, root: np.ndarray, render_cfg: dict) -> dict:
     """Cameras (V, 10), light (V, 4) and colour (V, 3) drawn as the generator draws them."""
     cam = render_cfg["camera"]
-    cams = render_lib.sample_views(
+    return render_lib.sample_draw(
         rng, root, yaw_deg=render_cfg["yaw_deg"], pitch_deg=render_cfg["pitch_deg"],
         views=render_cfg["views"], distance=cam["distance"], fov_deg=cam["fov_deg"],
         target_offset=tuple(cam["target_offset"]),
     )  # fmt: skip
-    light, color = render_lib.sample_light(rng), render_lib.sample_color(rng)
-    return {
-        "camera": np.asarray(cams, np.float32),
-        "light": np.repeat(np.asarray(light, np.float32)[None], n_views, axis=0),
-        "color": np.repeat(np.asarray(color, np.float32)[None], n_views, axis=0),
-    }
 
 
 def _shard(ds, start: int, stop: int, rng, *, randomize: bool, render_cfg: dict, uv, draws: int = 1) -> dict:  # fmt: skip
@@ -71,7 +65,7 @@ def _shard(ds, start: int, stop: int, rng, *, randomize: bool, render_cfg: dict,
             draw = (
                 {k: src[k][i] for k in ("camera", "light", "color")}
                 if d == 0
-                else _new_draw(rng, root, views, render_cfg)
+                else _new_draw(rng, root, render_cfg)
             )
             look = sample_appearance(rng, views, randomize)
             rgb, mask = render_lib.render_views(

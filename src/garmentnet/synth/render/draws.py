@@ -22,6 +22,7 @@ __all__ = [
     "VIEW_YAW",
     "linear_to_srgb",
     "sample_color",
+    "sample_draw",
     "sample_light",
     "sample_views",
 ]
@@ -103,3 +104,17 @@ def _srgb_to_linear(c: np.ndarray) -> np.ndarray:
 def linear_to_srgb(c: np.ndarray) -> np.ndarray:
     c = np.clip(c, 0.0, 1.0)
     return np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+
+
+def sample_draw(rng: np.random.Generator, root: np.ndarray, **camera) -> dict[str, np.ndarray]:
+    """One render's draws, in the generator's order (the cameras, then the sun, then the colour):
+    ``{"camera": (V, 10), "light": (V, 4), "color": (V, 3)}`` float32, the sun and colour repeated
+    per view as the dataset stores them. ``camera``: :func:`sample_views`' keyword arguments."""
+    cams = sample_views(rng, root, **camera)
+    light, color = sample_light(rng), sample_color(rng)
+    views = len(cams)
+    return {
+        "camera": np.asarray(cams, np.float32),
+        "light": np.repeat(np.asarray(light, np.float32)[None], views, axis=0),
+        "color": np.repeat(np.asarray(color, np.float32)[None], views, axis=0),
+    }

@@ -27,6 +27,7 @@ from garmentnet.synth.render.draws import (
     VIEW_YAW,
     linear_to_srgb,
     sample_color,
+    sample_draw,
     sample_light,
     sample_views,
 )
@@ -39,6 +40,7 @@ __all__ = [
     "Renderer",
     "render_views",
     "sample_color",
+    "sample_draw",
     "sample_light",
     "sample_views",
     "select_variant",
