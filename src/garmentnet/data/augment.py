@@ -23,9 +23,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import torch
 from torch import nn
+
+from garmentnet.geometry.mirror import MIRROR_AXIS
+
+from .representation import torch_sparse
 
 __all__ = ["DeviceAugment", "MirrorFlip", "make_augment"]
 
@@ -181,11 +184,9 @@ class MirrorFlip(nn.Module):
     back camera of the mirrored scene sees the flipped back view. ``P`` is (n, n) scipy sparse.
     """
 
-    def __init__(self, mirror, *, p: float = 0.5, axis: int = 0) -> None:
+    def __init__(self, mirror, *, p: float = 0.5, axis: int = MIRROR_AXIS) -> None:
         super().__init__()
-        m = mirror.tocoo()
-        idx = torch.as_tensor(np.stack([m.row, m.col]), dtype=torch.int64)
-        self.register_buffer("p_matrix", torch.sparse_coo_tensor(idx, m.data, m.shape).float().coalesce(), persistent=False)  # fmt: skip
+        self.register_buffer("p_matrix", torch_sparse(mirror), persistent=False)
         sign = torch.ones(3)
         sign[axis] = -1.0
         self.register_buffer("sign", sign, persistent=False)

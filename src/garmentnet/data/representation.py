@@ -52,6 +52,7 @@ __all__ = [
     "fixed_closest",
     "from_offsets",
     "to_offsets",
+    "torch_sparse",
 ]
 
 REPRESENTATIONS = ("gfg", "gfb", "gfb_fixed", "gfb_blend")
@@ -136,16 +137,19 @@ def blend_weights(
     return sp.csr_matrix((w.ravel(), (rows, j.ravel())), shape=(len(j), len(body)))
 
 
+def torch_sparse(matrix, *, dtype=torch.float32, device=None) -> torch.Tensor:
+    """A scipy sparse matrix as a coalesced torch COO tensor (for ``torch.sparse.mm``)."""
+    m = matrix.tocoo()
+    idx = torch.as_tensor(np.stack([m.row, m.col]), dtype=torch.int64)
+    return torch.sparse_coo_tensor(idx, m.data, m.shape, dtype=dtype, device=device).coalesce()
+
+
 def _blend(weights, body_vertices):
     """``weights (n, nb)`` sparse times ``body_vertices (…, nb, 3)`` -> ``(…, n, 3)``."""
     if isinstance(body_vertices, torch.Tensor):
-        w = weights.tocoo()
-        wt = torch.sparse_coo_tensor(
-            np.stack([w.row, w.col]), w.data, w.shape, dtype=body_vertices.dtype,
-            device=body_vertices.device,
-        )  # fmt: skip
+        wt = torch_sparse(weights, dtype=body_vertices.dtype, device=body_vertices.device)
         flat = body_vertices.movedim(-2, 0).reshape(body_vertices.shape[-2], -1)
-        out = torch.sparse.mm(wt, flat).reshape(w.shape[0], *body_vertices.shape[:-2], 3)
+        out = torch.sparse.mm(wt, flat).reshape(weights.shape[0], *body_vertices.shape[:-2], 3)
         return out.movedim(0, -2)
     body = np.asarray(body_vertices)
     flat = np.moveaxis(body, -2, 0).reshape(body.shape[-2], -1)

@@ -41,7 +41,7 @@ def mirror_map(
     """``P (n, n)`` CSR (rows sum to 1) and the per-vertex symmetry error ``(n,)`` in metres.
 
     Row ``i`` holds the barycentric weights of the point of the template surface closest to the
-    reflected vertex ``i`` (trimesh's closest-point query); the error is that point's distance,
+    reflected vertex ``i`` (:func:`_closest_on_surface`); the error is that point's distance,
     how far the template's own shape is from symmetric there. Raises :class:`MirrorError` when
     the mean error exceeds ``max_error_m`` (a garment that is not left-right symmetric).
     """
