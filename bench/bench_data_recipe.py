@@ -46,6 +46,14 @@ VARIANTS = {
     "gfg_d3_e16_sequence": ("d3", 16, ["experiment=t1_gfg_full", "data.split=sequence"]),
     "compact_d3_e16": ("d3", 16, ["experiment=t1_gfg_full_compact"]),
     "gfb_blend_d3_e16": ("d3", 16, ["experiment=t1_gfb_full"]),
+    # d3's samples in d1's optimizer steps: a batch three times as large amortizes the flatten
+    # head's weight traffic (forward, backward and Adam read all 159 M weights once a step)
+    "gfg_d3_e16_b96": ("d3", 16, ["experiment=t1_gfg_full", "data.batch_size=96"]),
+    "gfg_d3_e16_b96_lr2e-3": (
+        "d3",
+        16,
+        ["experiment=t1_gfg_full", "data.batch_size=96", "optimizer.lr=2e-3"],
+    ),
     # the early-fusion baseline at the rows' lr 1e-3 never leaves the blind plateau (docs/results.md)
     "cc_lr3e-4": ("d1", 16, ["experiment=t1_gfg_full_channelconcat", "optimizer.lr=3e-4"]),
     "gfb_fixed_d1_e16": ("d1", 16, ["experiment=t1_gfb_full", "representation=gfb_fixed"]),
@@ -76,7 +84,9 @@ def run_variant(name: str, data: str, epochs: int, overrides: list[str], out: Pa
     rec["beats_knn"] = rec["mse_mean"] < rec["knn_mse"]
     seconds = run / "seconds.txt"
     rec["train_seconds"] = float(seconds.read_text()) if seconds.is_file() else None
-    steps = -(-int(rec["n_train"]) // 32) * epochs  # batch 32, counted as docs/results.md does
+    batch = next((int(o.split("=")[1]) for o in overrides if o.startswith("data.batch_size=")), 32)
+    steps = -(-int(rec["n_train"]) // batch) * epochs  # counted as docs/results.md does
+    rec["batch_size"] = batch
     return {"data": data, "epochs": epochs, "overrides": overrides, "optimizer_steps": steps} | rec
 
 

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Fetch the real photos of docs/real_photos.md that are not CCP's (a back view, two people, arms
-# raised, a clip; listed with their repository, commit and sha256 in
+# raised or held out, two clips; listed with their repository, commit and sha256 in
 # src/garmentnet/eval/real_photos_extra.tsv) into DEST/<folder>/<path>, and check the sums.
-#   bash scripts/fetch_real_photos.sh [DEST]     (default: datasets/real_photos; about 4 MB)
+#   bash scripts/fetch_real_photos.sh [DEST]     (default: datasets/real_photos; about 7 MB)
 set -euo pipefail
 DEST=${1:-datasets/real_photos}
 LIST=src/garmentnet/eval/real_photos_extra.tsv
-grep -v '^#' "$LIST" | tail -n +2 | while IFS=$'\t' read -r name folder repo commit path frame sha shows; do
+grep -v '^#' "$LIST" | tail -n +2 | while IFS=$'\t' read -r name folder repo commit path frames pose person sha shows; do
   out="$DEST/$folder/$path"
   if [ ! -f "$out" ]; then
     tmp=$(mktemp -d)

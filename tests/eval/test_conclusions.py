@@ -81,3 +81,33 @@ def test_paired_comparison_sees_a_small_consistent_gain():
     assert compare(a, b, "mse")["verdict"] == "inconclusive"
     paired = compare(a, b, "mse", (a_s, b_s))
     assert paired["verdict"] == "holds" and paired["se_method"].startswith("paired")
+
+
+def paper_row(experiment, ncs, loss):
+    """A T-shirt GfG full-space row the paper's Table 1 names, with NCS ``ncs`` ± 0.01."""
+    return row(experiment, 1000.0, ncs=ncs) | {
+        "representation": "gfg", "space": "full", "views": "front", "input": "rgb",
+        "model": "squeezenet", "head": "flatten", "loss": loss}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("ncs_normals", "verdict"),
+    [
+        (0.8010, "does not hold"),  # +0.001 ± 0.0014: zero is in, the paper's +0.010 is out
+        (0.8060, "holds"),  # +0.006: 4 standard errors
+        (0.7950, "does not hold"),  # reversed
+    ],
+)
+def test_a_gain_smaller_than_the_papers_does_not_hold(ncs_normals, verdict):
+    # Table 1: GfG-MSE+normals 0.916 vs GfG-MSE 0.906 NCS, a gain of +0.010
+    res = compare(paper_row("n", ncs_normals, "mse+normals"), paper_row("m", 0.800, "mse"), "ncs")
+    assert res["paper"] == pytest.approx((0.916, 0.906))
+    assert res["paper_gain"] == pytest.approx(0.010)
+    assert res["verdict"] == verdict
+    assert res["paper_ruled_out"] == (ncs_normals == 0.8010)
+
+
+def test_without_paper_numbers_a_small_difference_stays_inconclusive():
+    a, b = paper_row("c", 0.801, "mse+normals") | {"head": "lowrank"}, paper_row("m", 0.8, "mse")
+    res = compare(a, b, "ncs")
+    assert res["paper"] is None and res["verdict"] == "inconclusive"

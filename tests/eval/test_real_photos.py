@@ -37,11 +37,16 @@ def test_summarize_counts_low_photos_and_trousers():
 
 
 def test_sleeve_groups():
-    meshes = [{"id": i, "sleeve_angle": a} for i, a in
-              [("0150", 60.0), ("0193", 50.0), ("back_view", 58.0), ("arms_raised", 30.0)]]  # fmt: skip
+    rows = [("0150", 60.0, "hanging", ""), ("back_view", 58.0, "hanging", ""),
+            ("taiji_10", 62.0, "hanging", "taiji"), ("taiji_372", 40.0, "away", "taiji"),
+            ("arms_raised", 30.0, "away", ""), ("clip_0", 45.0, "", ""), ("0193", None, "hanging", "")]  # fmt: skip
+    meshes = [{"id": i, "sleeve_angle": a, "pose": p, "person": who} for i, a, p, who in rows]
     g = sleeve_groups(meshes)
-    assert g["arms_hanging_photos"] == 3 and g["arms_hanging_mean"] == pytest.approx(56.0)
-    assert g["arms_raised_mean"] == 30.0
+    assert g["arms_hanging_photos"] == 3 and g["arms_hanging_mean"] == pytest.approx(60.0)
+    assert g["arms_away_photos"] == 2 and g["arms_away_mean"] == pytest.approx(35.0)
+    assert g["difference_deg"] == pytest.approx(25.0)
+    assert g["same_person"] == {"taiji": {"hanging": 62.0, "away": 40.0, "difference_deg": 22.0}}
+    assert "clip_0" in g["per_photo"] and "0193" not in g["per_photo"]
 
 
 def test_not_a_ccp_folder_is_one_line(tmp_path):

@@ -78,6 +78,8 @@ def test_video_frames_and_fps(tmp_path):
     assert fps == pytest.approx(30.0)
     assert np.abs(out[3].astype(int) - frames[3]).mean() < 8  # lossy codec, same picture
     assert len(load_video(tmp_path / "clip.mp4", max_frames=2)[0]) == 2
+    kept = load_video(tmp_path / "clip.mp4", keep=[1, 4])[0]
+    assert len(kept) == 2 and np.array_equal(kept[1], out[4])
 
 
 def test_video_that_cannot_be_decoded(tmp_path):

@@ -8,8 +8,13 @@ independent; the CR1 estimator ``S/(S−1) · Σ_s (Σ_{i∈s} (d_i − d̄))² 
 Without per-sample values it falls back to the unpaired ``sqrt(std_a²/n_a + std_b²/n_b)``.
 
 - ``holds``: the expected one is better by more than two standard errors;
-- ``does not hold``: it is worse by more than two standard errors;
-- ``inconclusive``: otherwise.
+- ``does not hold``: it is worse by more than two standard errors, or the paper's own effect is
+  ruled out: the difference is within two standard errors of zero, and the paper's gain
+  (from its Tables 1 and 2: relative for MSE, since the datasets' scales differ; absolute for
+  NCS) lies more than two standard errors beyond it (``paper_ruled_out``). A claim whose effect
+  is measured to be smaller than the paper's, and too small to tell from zero, does not hold here;
+- ``inconclusive``: otherwise (the interval holds both zero and the paper's gain, or the paper
+  has no such gain to test).
 
 A conclusion's verdict is ``holds`` / ``does not hold`` / ``inconclusive`` when all its
 comparisons agree, ``mixed`` when some hold and some do not, else ``holds in part`` or
@@ -120,6 +125,31 @@ def paired_standard_error(a: list[dict], b: list[dict], metric: str) -> tuple[fl
     return math.sqrt(k / (k - 1) * sum(r * r for r in resid.values()) / n**2), k
 
 
+def paper_means(a: dict, b: dict, metric: str) -> tuple[float, float] | None:
+    """The paper's mean ``metric`` for rows ``a`` and ``b`` (its Tables 1 and 2), or None when
+    it has no number for either (the paper's numbers are its flatten head's)."""
+    from garmentnet.eval.tables import PAPER_NUMBERS, row_label
+
+    def paper(row):
+        if row.get("head", "flatten") != "flatten":
+            return None
+        hit = PAPER_NUMBERS.get(str(row.get("garment")), {}).get(row_label(row))
+        return None if hit is None else hit[0 if metric == "mse" else 1][0]
+
+    pa, pb = paper(a), paper(b)
+    return None if pa is None or pb is None else (pa, pb)
+
+
+def paper_gain(paper: tuple[float, float] | None, b_mean: float, metric: str) -> float | None:
+    """The paper's gain of its ``a`` over its ``b`` in our units (for MSE its relative reduction
+    times our ``b``; for NCS the difference); None without paper numbers or gain."""
+    if paper is None:
+        return None
+    pa, pb = paper
+    gain = (pb - pa) / pb * b_mean if metric == "mse" else pa - pb
+    return gain if gain > 0 else None
+
+
 def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = None) -> dict:
     """``a`` expected better than ``b`` on ``metric``: the numbers and the verdict.
     ``samples``: both rows' per-sample dicts (index, sequence, mse_mm2, ncs) for the paired test."""
@@ -136,13 +166,19 @@ def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = N
         )
         method = "unpaired"
     gain = (mb - ma) if metric == "mse" else (ma - mb)  # > 0: the expected one is better
+    paper = paper_means(a, b, metric)
+    expected = paper_gain(paper, mb, metric)
+    ruled_out = expected is not None and -2 * se <= gain <= 2 * se and gain + 2 * se < expected
     if gain > 2 * se:
         verdict = "holds"
-    elif gain < -2 * se:
+    elif gain < -2 * se or ruled_out:
         verdict = "does not hold"
     else:
         verdict = "inconclusive"
     return {
+        "paper": paper,
+        "paper_gain": expected,
+        "paper_ruled_out": ruled_out,
         "a_mean": ma,
         "b_mean": mb,
         "difference": ma - mb,
@@ -205,6 +241,8 @@ def check_all(rows: list[dict], samples: list[dict] | None = None) -> dict:
                     "se_method": res["se_method"],
                     "z": res["z"],
                     "verdict": res["verdict"],
+                    "paper_gain": res["paper_gain"],
+                    "paper_ruled_out": res["paper_ruled_out"],
                     "a_mse": res["a_mse"],
                     "b_mse": res["b_mse"],
                 }

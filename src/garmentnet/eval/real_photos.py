@@ -37,7 +37,6 @@ __all__ = ["evaluate_segmentation", "main", "summarize"]
 TROUSERS = (25, 27, 31, 53)  # CCP: jeans, leggings, pants, tights
 TROUSERS_MAX = 0.02
 EXTRA_LIST = Path(__file__).with_name("real_photos_extra.tsv")
-CLIP_FRAMES, CLIP_STEP = 90, 30  # the clip's stills in the figure: frames 0, 30, 60
 FIGURE_CCP = 12  # CCP photos in the T-shirt figure (all are in summary.json)
 
 
@@ -114,7 +113,8 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def extra_photos(folder) -> list[dict]:
     """The labelled-less real photos of ``real_photos_extra.tsv`` under ``folder`` (checked by
-    sha256): name, group (its ``shows`` text), the (H, W, 3) uint8 photo."""
+    sha256), one still per listed frame: name, pose (``hanging``, ``away`` or ""), person, the
+    (H, W, 3) uint8 photo."""
     import hashlib
 
     from garmentnet.infer.image_io import load_image, load_video
@@ -129,14 +129,17 @@ def extra_photos(folder) -> list[dict]:
             raise CCPError(f"{path}: missing (bash scripts/fetch_real_photos.sh {folder})")
         if hashlib.sha256(path.read_bytes()).hexdigest() != r["sha256"]:
             raise CCPError(f"{path}: sha256 differs from real_photos_extra.tsv")
-        frame = int(r["frame"])
-        if r["name"] == "clip":
-            frames = load_video(path, max_frames=CLIP_FRAMES)[0][::CLIP_STEP]
-            out += [{"name": f"clip_{i * CLIP_STEP}", "shows": r["shows"], "photo": f}
-                    for i, f in enumerate(frames)]  # fmt: skip
-            continue
-        photo = load_video(path, max_frames=frame + 1)[0][frame] if frame >= 0 else load_image(path)
-        out.append({"name": r["name"], "shows": r["shows"], "photo": photo})
+        frames = [int(x) for x in r["frames"].split(",")]
+        if frames == [-1]:
+            stills = {r["name"]: load_image(path)}
+        else:
+            video = load_video(path, keep=frames)[0]
+            if len(video) != len(frames):
+                raise CCPError(f"{path}: has no frame {max(frames)} (real_photos_extra.tsv)")
+            names = [r["name"]] if len(frames) == 1 else [f"{r['name']}_{i}" for i in frames]
+            stills = dict(zip(names, video, strict=True))
+        out += [{"name": n, "pose": r["pose"], "person": r["person"], "shows": r["shows"],
+                 "photo": photo} for n, photo in stills.items()]  # fmt: skip
     return out
 
 
@@ -213,12 +216,13 @@ def _run(a) -> int:
     summary = {"segmentation": summarize(rows)}
     _write_csv(out / "segmentation.csv", rows)
     if a.tshirt_ckpt or a.dress_ckpt:
+        # CCP's T-shirt photos are all frontal street photos with the arms hanging
         items = [{"id": p.id, "group": p.group, "garment": p.garment, "photo": read_photo(a.ccp, p.id),
-                  "mask": masks[p.id, "parser"]} for p in checked]  # fmt: skip
+                  "mask": masks[p.id, "parser"], "pose": "hanging", "person": ""} for p in checked]  # fmt: skip
         for e in extra:
             mask, notes = _segment("parser", e["photo"], "tshirt")
-            items.append({"id": e["name"], "group": e["name"], "garment": "tshirt",
-                          "photo": e["photo"], "mask": mask, "notes": notes})  # fmt: skip
+            items.append({"id": e["name"], "group": e["name"], "garment": "tshirt", "photo": e["photo"],
+                          "mask": mask, "notes": notes, "pose": e["pose"], "person": e["person"]})  # fmt: skip
         meshes = reconstruct(items, {"tshirt": a.tshirt_ckpt, "dress": a.dress_ckpt})
         tees = [m for m in meshes if m["garment"] == "tshirt"]
         shown = [m for m in tees if m["id"][0].isdigit()][:FIGURE_CCP] + [
@@ -233,17 +237,32 @@ def _run(a) -> int:
     return 0
 
 
+def _mean(values: list[float]) -> float | None:
+    return round(float(np.mean(values)), 2) if values else None
+
+
 def sleeve_groups(meshes: list[dict]) -> dict:
-    """Sleeve angles per photo, and the means of the arms-hanging and arms-raised groups (CCP's
-    T-shirt photos are all arms hanging; the extra set's arms_raised photo is the other)."""
-    angles = {m["id"]: m["sleeve_angle"] for m in meshes if m["sleeve_angle"] is not None}
-    hanging = [v for k, v in angles.items() if k[0].isdigit() or k in ("two_children", "back_view")]
-    raised = [v for k, v in angles.items() if k == "arms_raised"]
-    return {"per_photo": angles,
-            "arms_hanging_mean": round(float(np.mean(hanging)), 2) if hanging else None,
-            "arms_hanging_photos": len(hanging),
-            "arms_raised_mean": round(float(np.mean(raised)), 2) if raised else None,
-            "arms_raised_photos": len(raised)}  # fmt: skip
+    """Sleeve angles per photo; the mean of the arms-hanging and the arms-away photos and their
+    difference (hanging − away: > 0 when hanging sleeves are predicted lower, as they should be);
+    the same per person seen in both poses (``person``), the comparison with the least besides
+    the arms to tell the photos apart."""
+    shown = [m for m in meshes if m.get("sleeve_angle") is not None]
+    by_pose = {
+        p: [m["sleeve_angle"] for m in shown if m.get("pose") == p] for p in ("hanging", "away")
+    }
+    out = {"per_photo": {m["id"]: m["sleeve_angle"] for m in shown}}
+    for pose, values in by_pose.items():
+        out[f"arms_{pose}_mean"], out[f"arms_{pose}_photos"] = _mean(values), len(values)
+    if by_pose["hanging"] and by_pose["away"]:
+        out["difference_deg"] = round(out["arms_hanging_mean"] - out["arms_away_mean"], 2)
+    people = {}
+    for person in sorted({m.get("person") for m in shown} - {"", None}):
+        pose = {p: _mean([m["sleeve_angle"] for m in shown if m.get("person") == person
+                          and m.get("pose") == p]) for p in ("hanging", "away")}  # fmt: skip
+        if None not in pose.values():
+            people[person] = pose | {"difference_deg": round(pose["hanging"] - pose["away"], 2)}
+    out["same_person"] = people
+    return out
 
 
 if __name__ == "__main__":

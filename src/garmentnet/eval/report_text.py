@@ -30,11 +30,25 @@ def _comparison_line(res: dict) -> str:
     line = (
         f"  - {c.garment}: `{c.expected_better}` {res['a_mean']:.{digits}f}{unit} vs `{c.other}` "
         f"{res['b_mean']:.{digits}f}{unit} ({c.metric.upper()}; difference {res['difference']:+.{digits}f}, "
-        f"{abs(res['z']):.1f} standard errors{_over(res)}) → **{res['verdict']}**"
+        f"{abs(res['z']):.1f} standard errors{_over(res)}){_paper(res, unit, digits)} "
+        f"→ **{res['verdict']}**"
     )
     if c.metric == "ncs":
         line += f"; MSE {res['a_mse']:.0f} vs {res['b_mse']:.0f} mm² ({res['a_mse'] / res['b_mse'] - 1:+.0%})"
     return line
+
+
+def _paper(res: dict, unit: str, digits: int) -> str:
+    """The paper's own numbers for the two rows, and its gain where ours rules it out."""
+    if res.get("paper") is None:
+        return ""
+    pa, pb = res["paper"]
+    text = f"; paper {pa:.{digits}f} vs {pb:.{digits}f}{unit}"
+    if res.get("paper_ruled_out"):
+        gain = res["paper_gain"]
+        what = f"{(pb - pa) / pb:.0%} lower, here {gain:.0f} mm²" if unit else f"+{gain:.3f}"
+        text += f": its gain ({what}) lies beyond two standard errors of ours"
+    return text
 
 
 def parse_epochs(text: str) -> dict[str, int]:
@@ -104,15 +118,24 @@ def _reason_generic(what: str, reversed_why: str = "", holds: str = " — as on 
         verdicts = [x["verdict"] for x in item["results"]]
         if all(v == "holds" for v in verdicts):
             return what + holds
-        reversed_ = [x for x in item["results"] if x["verdict"] == "does not hold"]
+        reversed_ = [x for x in item["results"]
+                     if x["verdict"] == "does not hold" and not x.get("paper_ruled_out")]  # fmt: skip
+        smaller = [x for x in item["results"] if x.get("paper_ruled_out")]
         r = reversed_[0] if reversed_ else item["results"][0]
         if not reversed_:
+            where = " (where it holds). Elsewhere" if "holds" in verdicts else ". Here"
+            if smaller:
+                names = ", ".join(f"`{x['comparison'].expected_better}`" for x in smaller)
+                return (
+                    f"{what}{where} the difference is within two standard errors of zero and the "
+                    f"paper's gain is outside them ({names}): "
+                    f"trained on {budget}, the effect is smaller than on the paper's data, if "
+                    "there is one."
+                )  # fmt: skip
             return (
-                f"{what}"
-                + (" (where it holds). Elsewhere" if "holds" in verdicts else ". Here")
-                + f" the difference is within two standard errors: trained on {budget}, the rows "
-                "are not yet told apart by this test set; the paper's margins came from ~100k "
-                "samples and up to 100 epochs."
+                f"{what}{where} the difference is within two standard errors: trained on "
+                f"{budget}, the rows are not yet told apart by this test set; the paper's margins "
+                "came from ~100k samples and up to 100 epochs."
             )
         extra = reversed_why.format(a=r["a"], b=r["b"]) if reversed_why else ""
         return (
@@ -283,7 +306,10 @@ def _split_results(
         f"### The paper's conclusions on the {split} split",
         "",
         "Verdict rule: *holds* when the expected row is better by more than two standard errors "
-        "of the difference, *does not hold* when worse by more than two, else *inconclusive*. "
+        "of the difference; *does not hold* when worse by more than two, or when the difference "
+        "is within two standard errors of zero and the paper's own gain (relative for MSE, "
+        "absolute for NCS) lies beyond two standard errors of it (the effect is smaller here "
+        "than the paper measured); else *inconclusive*. "
         "The difference is paired (every row sees the same test samples, "
         f"`results/{split}_per_sample.csv`) and its standard error is clustered by sequence, "
         "since frames 1/30 s apart are not independent samples.",

@@ -95,9 +95,10 @@ def load_image(path: str | Path) -> np.ndarray:
 
 
 def load_video(
-    path: str | Path, *, max_frames: int | None = None
+    path: str | Path, *, max_frames: int | None = None, keep: list[int] | None = None
 ) -> tuple[list[np.ndarray], float]:
-    """The frames of a clip as (H, W, 3) uint8 RGB (ffmpeg), and its frames per second."""
+    """The frames of a clip as (H, W, 3) uint8 RGB (ffmpeg), and its frames per second.
+    ``keep``: only these frame indices (in clip order), decoding no further than the last."""
     import imageio.v3 as iio
 
     path = Path(path)
@@ -106,9 +107,10 @@ def load_video(
     frames: list[np.ndarray] = []
     try:
         fps = float(iio.immeta(path, plugin="FFMPEG").get("fps") or 0.0)
-        for frame in iio.imiter(path, plugin="FFMPEG"):
-            frames.append(to_rgb8(frame, f"{path} frame {len(frames)}"))
-            if max_frames is not None and len(frames) >= max_frames:
+        for i, frame in enumerate(iio.imiter(path, plugin="FFMPEG")):
+            if keep is None or i in keep:
+                frames.append(to_rgb8(frame, f"{path} frame {i}"))
+            if (max_frames is not None and len(frames) >= max_frames) or (keep and i >= max(keep)):
                 break
     except ImageInputError:
         raise
