@@ -6,7 +6,7 @@
 set -euo pipefail
 DEST=${1:-datasets/real_photos}
 LIST=src/garmentnet/eval/real_photos_extra.tsv
-grep -v '^#' "$LIST" | tail -n +2 | while IFS=$'\t' read -r name folder repo commit path frames pose person sha shows; do
+grep -v '^#' "$LIST" | tail -n +2 | while IFS=$'\t' read -r name folder repo commit path frames pose person box sha shows; do
   out="$DEST/$folder/$path"
   if [ ! -f "$out" ]; then
     tmp=$(mktemp -d)

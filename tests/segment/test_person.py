@@ -88,3 +88,16 @@ def test_weights_ship_and_load():
     assert not net.training and net.input_size == (256, 160)
     with pytest.raises(SegmentationError, match="weights are missing"):
         load_parser("/nonexistent/parser.pt")
+
+
+def test_garment_pieces_keep_what_a_strap_cuts_off_not_a_far_region():
+    from garmentnet.segment.person import _garment_pieces
+
+    mask = np.zeros((200, 200), bool)
+    mask[60:140, 60:100] = True  # the garment's larger half
+    mask[60:140, 102:130] = True  # cut off by a 2 px strap: kept
+    mask[0:40, 160:200] = True  # a door panel in a corner, 1600 px, far away: left out
+    mask[150:152, 10:12] = True  # a speck: left out
+    kept = _garment_pieces(mask)
+    assert kept[60:140, 60:130].sum() == mask[60:140, 60:130].sum()
+    assert not kept[0:40, 160:200].any() and not kept[150:152, 10:12].any()

@@ -113,8 +113,8 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def extra_photos(folder) -> list[dict]:
     """The labelled-less real photos of ``real_photos_extra.tsv`` under ``folder`` (checked by
-    sha256), one still per listed frame: name, pose (``hanging``, ``away`` or ""), person, the
-    (H, W, 3) uint8 photo."""
+    sha256), one still per listed frame, cropped to the row's box: name, pose (``hanging``,
+    ``away`` or ""), person, the (H, W, 3) uint8 photo."""
     import hashlib
 
     from garmentnet.infer.image_io import load_image, load_video
@@ -138,8 +138,9 @@ def extra_photos(folder) -> list[dict]:
                 raise CCPError(f"{path}: has no frame {max(frames)} (real_photos_extra.tsv)")
             names = [r["name"]] if len(frames) == 1 else [f"{r['name']}_{i}" for i in frames]
             stills = dict(zip(names, video, strict=True))
+        x0, y0, x1, y1 = (int(v) for v in r["box"].split(",")) if r["box"] else (0, 0, None, None)
         out += [{"name": n, "pose": r["pose"], "person": r["person"], "shows": r["shows"],
-                 "photo": photo} for n, photo in stills.items()]  # fmt: skip
+                 "photo": np.ascontiguousarray(photo[y0:y1, x0:x1])} for n, photo in stills.items()]  # fmt: skip
     return out
 
 

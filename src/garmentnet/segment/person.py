@@ -66,6 +66,7 @@ SECOND_PERSON = 0.25  # another person ≥ 25 % of the kept one's area: several 
 SKIN_SHARE = 0.03  # a region is a person when ≥ 3 % of it is skin or hair
 CUT_OFF = 0.08  # garment pixels on a side of the frame ≥ 8 % of the garment's extent there
 REFINE_SIDE = 224  # GrabCut refinement resolution (its cost grows faster than the pixels)
+PIECE_GAP = 0.02  # a garment piece within 2 % of the photo's diagonal of the largest belongs to it
 CONFIDENT = 0.5  # |margin| above which the parser's call is a sure seed for the refinement
 
 
@@ -198,6 +199,21 @@ def _one_person(labels: np.ndarray, cls: tuple[int, ...], notes: list[str]) -> n
     return cv2.dilate((comp == keep).astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
 
 
+def _garment_pieces(mask: np.ndarray) -> np.ndarray:
+    """The largest garment region and the pieces a strap or long hair cut off it: regions of at
+    least a tenth of its area that lie within ``PIECE_GAP`` of it. A far region (a door or a
+    wood panel the parser took for cloth, which the person region took in) is left out."""
+    comp, areas = _components(mask)
+    if len(areas) <= 2:
+        return mask
+    main = 1 + int(np.argmax(areas[1:]))
+    gap = max(3, round(PIECE_GAP * float(np.hypot(*mask.shape))))
+    near = cv2.dilate((comp == main).astype(np.uint8), np.ones((2 * gap + 1,) * 2, np.uint8)) > 0
+    keep = [i for i in range(1, len(areas))
+            if i == main or (areas[i] >= 0.1 * areas[main] and near[comp == i].any())]  # fmt: skip
+    return np.isin(comp, keep)
+
+
 def _cut_off_sides(mask: np.ndarray) -> list[str]:
     """The sides of the frame the garment runs into (a strip of garment pixels along them)."""
     ys, xs = np.nonzero(mask)
@@ -250,9 +266,7 @@ def segment_person(
         mask = refine(photo, lambda shape: result.margin(cls, shape)) & keep
     else:
         mask = (result.margin(cls) > 0) & keep
-    comp, areas = _components(mask)
-    if len(areas) > 1:  # the garment and the pieces a strap or long hair cut off it
-        mask = np.isin(comp, [i for i in range(1, len(areas)) if areas[i] >= 0.1 * areas[1:].max()])
+    mask = _garment_pieces(mask)
     if mask.mean() < 0.002:
         seen = np.bincount(labels.ravel(), minlength=len(PARSER_CLASSES)) / labels.size
         found = ", ".join(
