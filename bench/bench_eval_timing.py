@@ -18,6 +18,7 @@ Writes ``bench/results/eval_timing.json``.
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import glob
 import json
 import os
@@ -73,6 +74,7 @@ def main() -> None:
     idle = statistics.median(figures["idle"])
     loaded = statistics.median(figures["one_core_loaded"])
     result = {
+        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "machine": machine_info(load_before),
         "checkpoint": os.path.relpath(ckpt, REPO),
         "head": module.hparams.get("model", {}).get("head", "flatten"),
