@@ -76,7 +76,9 @@ def main() -> None:
     result = {
         "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "machine": machine_info(load_before),
-        "checkpoint": os.path.relpath(ckpt, REPO),
+        "checkpoint": str(Path(ckpt).resolve().relative_to(REPO))
+        if Path(ckpt).resolve().is_relative_to(REPO)
+        else str(Path(ckpt).resolve()),
         "head": module.hparams.get("model", {}).get("head", "flatten"),
         "runtime": runtime,
         "threads": 1,
