@@ -107,10 +107,13 @@ def load_video(
     frames: list[np.ndarray] = []
     try:
         fps = float(iio.immeta(path, plugin="FFMPEG").get("fps") or 0.0)
+        wanted, last = (set(keep), max(keep)) if keep else (None, None)
         for i, frame in enumerate(iio.imiter(path, plugin="FFMPEG")):
-            if keep is None or i in keep:
+            if wanted is None or i in wanted:
                 frames.append(to_rgb8(frame, f"{path} frame {i}"))
-            if (max_frames is not None and len(frames) >= max_frames) or (keep and i >= max(keep)):
+            if (max_frames is not None and len(frames) >= max_frames) or (
+                last is not None and i >= last
+            ):
                 break
     except ImageInputError:
         raise
