@@ -53,7 +53,8 @@ def main() -> None:
     from garmentnet.tasks.evaluate import time_batch1
 
     load_before = os.getloadavg()
-    module = load(ckpt)
+    path = Path(ckpt).resolve()
+    module = load(path)
     channels = 1 if module.hparams.get("input") == "silhouette" else 3
     images = torch.rand(1, int(module.hparams.get("num_views", 1)), channels, 64, 64)
     figures = {"idle": [], "one_core_loaded": []}
@@ -76,9 +77,7 @@ def main() -> None:
     result = {
         "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "machine": machine_info(load_before),
-        "checkpoint": str(Path(ckpt).resolve().relative_to(REPO))
-        if Path(ckpt).resolve().is_relative_to(REPO)
-        else str(Path(ckpt).resolve()),
+        "checkpoint": str(path.relative_to(REPO) if path.is_relative_to(REPO) else path),
         "head": module.hparams.get("model", {}).get("head", "flatten"),
         "runtime": runtime,
         "threads": 1,
@@ -90,9 +89,9 @@ def main() -> None:
         "target_loaded_over_idle_max": 1.2,
         "met": loaded / idle <= 1.2,
     }
-    path = REPO / "bench" / "results" / "eval_timing.json"
-    atomic_write_text(path, json.dumps(result, indent=2) + "\n")
-    print(f"idle {idle:.1f} ms, one core loaded {loaded:.1f} ms ({loaded / idle:.2f}x); {path}")
+    out = REPO / "bench" / "results" / "eval_timing.json"
+    atomic_write_text(out, json.dumps(result, indent=2) + "\n")
+    print(f"idle {idle:.1f} ms, one core loaded {loaded:.1f} ms ({loaded / idle:.2f}x); {out}")
 
 
 if __name__ == "__main__":

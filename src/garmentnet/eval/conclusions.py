@@ -27,6 +27,8 @@ import math
 from collections import defaultdict
 from dataclasses import dataclass
 
+from garmentnet.eval.tables import PAPER_NUMBERS, row_label
+
 __all__ = ["CONCLUSIONS", "Comparison", "Conclusion", "check_all", "compare"]
 
 
@@ -128,7 +130,6 @@ def paired_standard_error(a: list[dict], b: list[dict], metric: str) -> tuple[fl
 def paper_means(a: dict, b: dict, metric: str) -> tuple[float, float] | None:
     """The paper's mean ``metric`` for rows ``a`` and ``b`` (its Tables 1 and 2), or None when
     it has no number for either (the paper's numbers are its flatten head's)."""
-    from garmentnet.eval.tables import PAPER_NUMBERS, row_label
 
     def paper(row):
         if row.get("head", "flatten") != "flatten":

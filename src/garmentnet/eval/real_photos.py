@@ -111,10 +111,15 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
     atomic_write_text(path, buf.getvalue())
 
 
+def _frames(row: dict) -> list[int]:
+    return [int(x) for x in row["frames"].split(",")]
+
+
 def extra_photos(folder) -> list[dict]:
     """The labelled-less real photos of ``real_photos_extra.tsv`` under ``folder`` (checked by
     sha256), one still per listed frame, cropped to the row's box: name, pose (``hanging``,
-    ``away`` or ""), person, the (H, W, 3) uint8 photo."""
+    ``away`` or ""), person, the (H, W, 3) uint8 photo. A file listed by several rows (one clip,
+    several poses) is checked and decoded once, for all their frames."""
     import hashlib
 
     from garmentnet.infer.image_io import load_image, load_video
@@ -122,25 +127,33 @@ def extra_photos(folder) -> list[dict]:
 
     with EXTRA_LIST.open() as f:
         rows = list(csv.DictReader((ln for ln in f if not ln.startswith("#")), delimiter="\t"))
-    out = []
+    decoded: dict[Path, dict[int, np.ndarray]] = {}  # path -> frame (-1: a still) -> image
     for r in rows:
         path = Path(folder) / r["folder"] / r["path"]
+        if path in decoded:
+            continue
         if not path.is_file():
             raise CCPError(f"{path}: missing (bash scripts/fetch_real_photos.sh {folder})")
         if hashlib.sha256(path.read_bytes()).hexdigest() != r["sha256"]:
             raise CCPError(f"{path}: sha256 differs from real_photos_extra.tsv")
-        frames = [int(x) for x in r["frames"].split(",")]
+        frames = sorted({i for q in rows if q["folder"] == r["folder"] and q["path"] == r["path"]
+                         for i in _frames(q)})  # fmt: skip
         if frames == [-1]:
-            stills = {r["name"]: load_image(path)}
-        else:
-            video = load_video(path, keep=frames)[0]
-            if len(video) != len(frames):
-                raise CCPError(f"{path}: has no frame {max(frames)} (real_photos_extra.tsv)")
-            names = [r["name"]] if len(frames) == 1 else [f"{r['name']}_{i}" for i in frames]
-            stills = dict(zip(names, video, strict=True))
+            decoded[path] = {-1: load_image(path)}
+            continue
+        video = load_video(path, keep=frames)[0]
+        if len(video) != len(frames):
+            raise CCPError(f"{path}: has no frame {max(frames)} (real_photos_extra.tsv)")
+        decoded[path] = dict(zip(frames, video, strict=True))
+    out = []
+    for r in rows:
+        stills = decoded[Path(folder) / r["folder"] / r["path"]]
+        frames = _frames(r)
         x0, y0, x1, y1 = (int(v) for v in r["box"].split(",")) if r["box"] else (0, 0, None, None)
-        out += [{"name": n, "pose": r["pose"], "person": r["person"], "shows": r["shows"],
-                 "photo": np.ascontiguousarray(photo[y0:y1, x0:x1])} for n, photo in stills.items()]  # fmt: skip
+        for i in frames:
+            name = r["name"] if len(frames) == 1 else f"{r['name']}_{i}"
+            out.append({"name": name, "pose": r["pose"], "person": r["person"], "shows": r["shows"],
+                        "photo": np.ascontiguousarray(stills[i][y0:y1, x0:x1])})  # fmt: skip
     return out
 
 
