@@ -25,6 +25,7 @@ tags: []
 seed: 42                   # one seed for the split, the initialization, the data order
 resume: true               # continue from ${paths.output_dir}/checkpoints/last.ckpt if it exists
 ckpt_path: null            # or resume from this checkpoint explicitly
+skip_finished: false       # true: a run dir holding a finished fit of the same config is not trained again
 
 optimizer:
   _target_: torch.optim.Adam

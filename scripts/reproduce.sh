@@ -12,10 +12,12 @@
 #   CMU=FILE    the CMU trial added to the six built-in motions (default: the shared fixture)
 #   DRAWS=3     three renders per simulated frame (datasets/*-d3); with 16 T-shirt epochs (864
 #               steps) t1_gfg_full reached 0.33 x blind MSE (bench/results/data_recipe.json),
-#               ~3x the training time of the default: a GPU (TRAINER=gpu) or a larger CPU
+#               ~3x the training time of the default: a GPU (TRAINER=gpu) or a larger CPU;
+#               the -d3 sets are re-rendered from the one-render sets when those exist
 #
-# Every stage skips work already done (a dataset with a manifest, a table with a done marker),
-# so an interrupted run continues where it stopped.
+# Every stage skips work already done (a dataset with a manifest, a table with a done marker, a
+# run with a finished summary of the same config), so an interrupted run continues where it
+# stopped, losing only the run it was in.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -45,6 +47,11 @@ stamp() { echo "[$(date -u +%H:%M:%S)] $*"; }
 generate() {  # garment out_dir size [overrides...]
   local garment=$1 out=$2 size=$3; shift 3
   if [ -f "$out/manifest.json" ]; then stamp "$out exists"; return; fi
+  local one=${out%"$SUFFIX"}  # DRAWS>1 with the one-render set at hand: render it again, no simulation
+  if [ -n "$SUFFIX" ] && [ -f "$one/manifest.json" ]; then
+    stamp "re-rendering $one with $DRAWS renders per frame -> $out"
+    $PY -m garmentnet.synth.rerender "$one" "$out" --draws "$DRAWS"; return
+  fi
   local files=${FILES:-[$CMU]}
   [ -n "${FILES:-}" ] || [ -f "$CMU" ] || { echo "CMU=$CMU: no such motion file (point CMU= at a CMU .bvh or .amc)" >&2; exit 2; }
   stamp "generating $out"
@@ -60,7 +67,7 @@ train_table() {  # split table dataset epochs
   stamp "training $table on the $split split -> $dir"
   $PY train.py -m "experiment=glob(${table}_*)" data.root="$root" data.split="$split" \
     trainer="$TRAINER" trainer.max_epochs="$epochs" trainer.enable_progress_bar=false \
-    callbacks=best_weights media_every_n_epochs=4 hydra.sweep.dir="$dir"
+    callbacks=best_weights media_every_n_epochs=4 skip_finished=true hydra.sweep.dir="$dir"
   touch "$dir/.done"
 }
 

@@ -4,11 +4,16 @@ Steps: seed -> datamodule (opens and checks the dataset; splits) -> target stati
 training split (normalization, PCA) -> module -> callbacks / loggers / trainer (all
 ``_target_``) -> ``trainer.fit`` (resuming from ``checkpoints/last.ckpt`` of the run directory
 when it exists and ``resume=true``, or from ``ckpt_path``). Returns a summary dict; writes
-``summary.json`` next to the checkpoints.
+``summary.json`` next to the checkpoints, with the hash of the run's resolved config: with
+``skip_finished=true`` a run whose directory already holds a finished fit of the same config
+returns that summary instead of training again, so an interrupted sweep (``make reproduce``
+keeps no last.ckpt) loses only the run it was in.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import logging
 import time
 from pathlib import Path
@@ -92,6 +97,28 @@ def _write_json(path: Path, payload: dict) -> None:
     atomic_write_json(path, payload, default=str)
 
 
+def config_sha(cfg: DictConfig) -> str:
+    """sha256 of the resolved config, less the keys that only say whether to skip or resume."""
+    config = OmegaConf.to_container(cfg, resolve=True)
+    for key in ("skip_finished", "resume"):
+        config.pop(key, None)
+    return hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def finished_summary(cfg: DictConfig) -> dict | None:
+    """The summary of a finished fit of this very config in this run directory, or None: the
+    summary is written only when ``fit`` returns, and its best checkpoint must still exist."""
+    path = Path(cfg.paths.output_dir) / "summary.json"
+    try:
+        summary = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    best = summary.get("best_ckpt")
+    if summary.get("config_sha") != config_sha(cfg) or not best or not Path(best).is_file():
+        return None
+    return summary
+
+
 class _DropTips(logging.Filter):
     """Lightning's advertisements (a cloud logger 'Tip') are not events of this run."""
 
@@ -123,6 +150,9 @@ def train(cfg: DictConfig) -> dict:
 
     one_log_line_per_event()
     check_views(cfg)
+    if cfg.get("skip_finished", False) and (done := finished_summary(cfg)) is not None:
+        log.info("finished earlier with the same config (%s): not trained again", done["best_ckpt"])
+        return done
     started = time.perf_counter()
     L.seed_everything(int(cfg.seed), workers=True, verbose=False)
     dm = instantiate(cfg.data)
@@ -172,6 +202,7 @@ def train(cfg: DictConfig) -> dict:
         "global_step": trainer.global_step,
         "seconds": time.perf_counter() - started,
         "resumed_from": ckpt_path,
+        "config_sha": config_sha(cfg),
         "metrics": {k: float(v) for k, v in trainer.callback_metrics.items() if v.numel() == 1},
     }
     if ckpt_cb is not None:
