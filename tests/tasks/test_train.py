@@ -118,10 +118,16 @@ def test_a_finished_run_is_skipped_only_with_the_same_config(tmp_path, tiny_data
     stamp = best.stat().st_mtime_ns
     again = train(train_cfg(tmp_path, tiny_dataset, ["skip_finished=true"]))
     assert again == first and best.stat().st_mtime_ns == stamp  # same summary, nothing rewritten
-    longer = train(train_cfg(tmp_path, tiny_dataset, ["skip_finished=true", "trainer.max_epochs=2"]))
+    longer = train(
+        train_cfg(tmp_path, tiny_dataset, ["skip_finished=true", "trainer.max_epochs=2"])
+    )
     assert longer["config_sha"] != first["config_sha"] and longer["epochs"] == 2
     best.unlink()  # a summary whose checkpoint is gone is not a finished run
-    redone = train(train_cfg(tmp_path, tiny_dataset, ["skip_finished=true", "trainer.max_epochs=2", "resume=false"]))
+    redone = train(
+        train_cfg(
+            tmp_path, tiny_dataset, ["skip_finished=true", "trainer.max_epochs=2", "resume=false"]
+        )
+    )
     assert redone["resumed_from"] is None and Path(redone["best_ckpt"]).is_file()
 
 
