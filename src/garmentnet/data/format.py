@@ -115,6 +115,12 @@ class Dataset:
     def garment(self) -> str:
         return self.manifest["garment"]
 
+    @property
+    def draws(self) -> int:
+        """Renders per simulated frame (``render.draws``; 1 for datasets that predate it)."""
+        render = (self.manifest.get("config") or {}).get("render") or {}
+        return int(render.get("draws", 1) or 1)
+
 
 class ShardedArray:
     """Read-only concatenation of one array over all shards (lazy; each shard is a Zarr array)."""

@@ -57,6 +57,7 @@ def load_split(eval_dir: Path, split: str) -> list[dict]:
             r[key] = float(r[key]) if r.get(key) not in (None, "") else float("nan")
         for key in ("n_train", "n_test", "params"):
             r[key] = int(float(r[key])) if r.get(key) not in (None, "") else 0
+        r["draws"] = int(float(r["draws"])) if r.get("draws") not in (None, "") else 1
         r["label"] = row_label(r)
         if r.get("head") not in ("flatten", "", None):  # not the paper's model: say which head
             r["label"] += f", {r['head']} head"

@@ -63,12 +63,14 @@ def parse_epochs(text: str) -> dict[str, int]:
 
 def _budget(row: dict, epochs: dict[str, int]) -> str:
     """``"569 training frames, 72 optimizer steps (8 epochs of 9 batches)"``."""
-    n = int(row["n_train"])
+    n, draws = int(row["n_train"]), int(row.get("draws", 1) or 1)
+    data = f"{n} training frames" if draws == 1 else (
+        f"{n} training images ({n // draws} frames × {draws} renders)")  # fmt: skip
     e = epochs.get(row["garment"])
     if not e:
-        return f"{n} training frames"
+        return data
     batches = math.ceil(n / epochs.get("batch", 64))
-    return f"{n} training frames, {e * batches} optimizer steps ({e} epochs of {batches} batches)"
+    return f"{data}, {e * batches} optimizer steps ({e} epochs of {batches} batches)"
 
 
 def _over(res: dict) -> str:
@@ -90,7 +92,7 @@ def _reason_pca(item, budget: str) -> str:
     r = item["results"][0] if item["results"] else None
     if r is None:
         return "not run."
-    n = r["b"]["n_train"]
+    n = r["b"]["n_train"] // int(r["b"].get("draws", 1) or 1)  # distinct meshes
     if r["verdict"] == "inconclusive":
         return (
             f"the full-space head's mean is lower, but within two standard errors over "

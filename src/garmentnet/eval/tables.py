@@ -36,7 +36,7 @@ __all__ = [
 COLUMNS = (
     "experiment", "garment", "representation", "space", "model", "head", "views", "input",
     "loss", "split", "mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "baseline_ncs",
-    "knn_mse", "knn_ncs", "knn_k", "learned", "n_train",
+    "knn_mse", "knn_ncs", "knn_k", "learned", "n_train", "draws",
     "n_test", "params", "size_mb", "ms_per_image", "timing_threads", "timing_runtime",
 )  # fmt: skip
 # ms_per_image: median batch-1 image -> offsets latency at timing_threads intra-op threads, in
@@ -46,6 +46,8 @@ COLUMNS = (
 # frame's own body for GfB. knn_*: the mean target of the knn_k training samples nearest in raw
 # pixels (k chosen on validation; garmentnet.eval.baselines). learned = 1 - mse / baseline_mse.
 # A model must beat both baselines on both metrics to have read anything from its image.
+# n_train / n_test count images; draws: renders per simulated frame (render.draws), so a split
+# holds n_train / draws distinct meshes.
 
 # per_sample.csv: one line per evaluated test sample and checkpoint (the paired comparisons of
 # garmentnet.eval.conclusions use them: every row of a split sees the same samples).

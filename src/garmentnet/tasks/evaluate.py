@@ -277,6 +277,7 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
         threads=int(cfg.get("timing_threads", 1)), runtime=str(cfg.get("runtime", "auto")),
     )  # fmt: skip
     row = _result_row(path, module, splits, idx, mse_t, ncs_t, base, knn, (ms, runtime), cfg)
+    row["draws"] = ds.draws  # n_train counts images: n_train / draws simulated frames
     template = {"vertices": ds.template["vertices"], "faces": ds.template["faces"]}
     info = {"module": module, **template}
     sequence = np.asarray(ds.arrays["sequence"].take(idx)).reshape(-1)
