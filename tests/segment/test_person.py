@@ -101,3 +101,18 @@ def test_garment_pieces_keep_what_a_strap_cuts_off_not_a_far_region():
     kept = _garment_pieces(mask)
     assert kept[60:140, 60:130].sum() == mask[60:140, 60:130].sum()
     assert not kept[0:40, 160:200].any() and not kept[150:152, 10:12].any()
+
+
+def test_dress_split_hands_a_dress_to_the_likelier_of_top_and_bottom():
+    from garmentnet.segment.ccp import PARSER_CLASSES
+    from garmentnet.segment.person import Parse
+
+    u, d, lo = (PARSER_CLASSES.index(c) for c in ("upper", "dress", "lower"))
+    probs = np.zeros((len(PARSER_CLASSES), 2, 1), np.float32)
+    probs[[d, u, lo], 0, 0] = 0.6, 0.3, 0.1  # a dress pixel that looks more like a top
+    probs[[d, u, lo], 1, 0] = 0.6, 0.1, 0.3  # ... more like shorts
+    split = Parse(probs, (0, 2, 0, 1), (2, 1)).dress_split()
+    assert np.allclose(split.probs.sum(0), 1) and not split.probs[d].any()
+    assert np.allclose(split.probs[[u, lo], 0, 0], [0.75, 0.25])
+    margin = split.margin((u, d), (2, 1))
+    assert margin[0, 0] > 0 > margin[1, 0]  # the top is T-shirt, the shorts are not

@@ -56,10 +56,11 @@ log = logging.getLogger(__name__)
 
 WEIGHTS = Path(__file__).with_name("parser.pt")
 # The parser's classes that make each garment. The small parser often confuses a T-shirt over a
-# skirt with a dress and splits a dress at the waist, so a T-shirt is the upper garment or a
-# dress (trousers, shorts and skirts stay out), and a dress is the dress, top and skirt classes
-# together. Measured on CCP (docs/real_photos.md): T-shirts 0.71 -> 0.75 mean IoU (lowest photo
-# 0.00 -> 0.27), dresses 0.50 -> 0.83 at an intermediate parser.
+# skirt with a dress and splits a dress at the waist, so a T-shirt is the upper garment or the
+# top part of a dress (Parse.dress_split: trousers, shorts and skirts stay out), and a dress is
+# the dress, top and skirt classes together. Measured on CCP (docs/real_photos.md): T-shirts
+# 0.71 -> 0.75 mean IoU (lowest photo 0.00 -> 0.27) with the whole dress class, dresses 0.50 ->
+# 0.83 at an intermediate parser; the split: T-shirts 0.764 -> 0.783, lowest 0.33 -> 0.62.
 GARMENT_CLASSES = {"tshirt": ("upper", "dress"), "dress": ("dress", "upper", "lower")}
 PERSON_MIN = 0.002  # skin + hair below 0.2 % of the photo: no person in it
 SECOND_PERSON = 0.25  # another person ≥ 25 % of the kept one's area: several people
@@ -101,6 +102,19 @@ class Parse:
         """(h', w') uint8 class ids on the grid, cropped to the photo."""
         y0, y1, x0, x1 = self.box
         return self.probs[:, y0:y1, x0:x1].argmax(0).astype(np.uint8)
+
+    def dress_split(self) -> Parse:
+        """The parse with the dress class's probability handed to "upper" and "lower" in
+        proportion to their own: for a T-shirt, a region the parser calls a dress is the
+        T-shirt where the parser thinks it more a top than a bottom (a T-shirt over shorts of
+        the same colour is often parsed as one dress, which took the shorts into the mask)."""
+        u, d, lo = (PARSER_CLASSES.index(c) for c in ("upper", "dress", "lower"))
+        p = self.probs.copy()
+        share = p[u] / (p[u] + p[lo] + 1e-6)
+        p[u] += p[d] * share
+        p[lo] += p[d] * (1.0 - share)
+        p[d] = 0.0
+        return Parse(p, self.box, self.shape)
 
     def margin(self, cls, shape: tuple[int, int] | None = None) -> np.ndarray:
         """(H, W) float32 at the photo's size (or ``shape``): p(cls) − max of the other classes
@@ -248,6 +262,8 @@ def segment_person(
         )
     cls = tuple(PARSER_CLASSES.index(c) for c in GARMENT_CLASSES[garment])
     result = parse(photo, load_parser(weights or WEIGHTS))
+    if garment == "tshirt":
+        result = result.dress_split()
     labels = result.labels()
     notes: list[str] = []
     skin_hair = np.isin(labels, [PARSER_CLASSES.index("skin"), PARSER_CLASSES.index("hair")])
