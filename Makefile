@@ -24,6 +24,8 @@ $(STAMP): pyproject.toml
 	# the CPU wheel first: a bare torch requirement could pull a multi-GB CUDA build
 	$(PIP) install -q torch==2.13.0
 	$(PIP) install -q -e '.[dev]'
+	# MediaPipe's pose landmark model (Apache-2.0), taken once out of its PyPI wheel, sha256-checked
+	$(PY) -m garmentnet.segment.pose --install
 	@touch $(STAMP)
 
 test: install

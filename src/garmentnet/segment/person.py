@@ -5,7 +5,9 @@ trained on Clothing Co-Parsing and the generator's renders by ``parser_train``) 
 pixel as background, upper garment, dress, lower garment, skin, hair or other; the garment is
 where the expected garment's class wins (T-shirt: "upper"; dress: "dress"), its boundary then
 refined by GrabCut seeded with the parser's sure pixels (:func:`refine`). Trousers, legs, arms,
-face and hair are classes of their own, so they stay out of the mask.
+face and hair are classes of their own, so they stay out of the mask. A pretrained pose model
+(``segment.pose``, MediaPipe's BlazePose) adds sure background where it sees no person and on
+the head (:func:`pose_background`).
 
 Then the photo is checked, as a user would want it to be:
 - **no person** (hardly any skin or hair): the photo is the paper's setting (a garment alone on
@@ -48,6 +50,7 @@ __all__ = [
     "grid_size",
     "load_parser",
     "parse",
+    "pose_background",
     "refine",
     "segment_person",
 ]
@@ -69,6 +72,12 @@ CUT_OFF = 0.08  # garment pixels on a side of the frame ≥ 8 % of the garment's
 REFINE_SIDE = 224  # GrabCut refinement resolution (its cost grows faster than the pixels)
 PIECE_GAP = 0.02  # a garment piece within 2 % of the photo's diagonal of the largest belongs to it
 CONFIDENT = 0.5  # |margin| above which the parser's call is a sure seed for the refinement
+PERSON_SURE_BG = 0.3  # the pose model's person probability below which no garment can be
+HEAD_SCALE = 0.6  # the head disc's radius, × the distance from the face to the shoulders
+# the pose model's presence score below which its answers are not used: low for a body cut off
+# by the frame (0.18 for the tests' rendered torso, whose person mask is still right), ~1 for
+# the CCP photos; the 50 %-of-the-garment check is the guard against a wrong person
+POSE_PRESENCE = 0.1
 
 
 @functools.lru_cache(maxsize=4)
@@ -228,6 +237,35 @@ def _garment_pieces(mask: np.ndarray) -> np.ndarray:
     return np.isin(comp, keep)
 
 
+def pose_background(
+    photo: np.ndarray, labels: np.ndarray, keep: np.ndarray, cls: tuple[int, ...]
+) -> np.ndarray | None:
+    """(H, W) bool: where the pose model (``segment.pose``) rules the garment out: outside its
+    person mask (p < ``PERSON_SURE_BG``) and on the head. The crop it sees is the box of the
+    parser's foreground in the kept person. None without the model, or when the model hardly
+    believes in its person or would rule out most of the parser's garment (the two disagree
+    about who is there: the parser alone decides). Measured on CCP: mean IoU 0.795 -> 0.805,
+    lowest photo 0.56 -> 0.62 (docs/real_photos.md)."""
+    from garmentnet.segment.pose import load_pose  # (python -m garmentnet.segment.pose: not twice)
+
+    estimator = load_pose()
+    h, w = photo.shape[:2]
+
+    def full(grid):
+        return cv2.resize(grid.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST) > 0
+
+    fg = full(labels != 0) & keep
+    if estimator is None or not fg.any():
+        return None
+    ys, xs = np.nonzero(fg)
+    pose = estimator(photo, (ys.min(), ys.max() + 1, xs.min(), xs.max() + 1))
+    out = (pose.person < PERSON_SURE_BG) | pose.head((h, w), HEAD_SCALE)
+    garment = full(np.isin(labels, cls)) & keep
+    if pose.presence < POSE_PRESENCE or (garment & out).sum() > 0.5 * garment.sum():
+        return None
+    return out
+
+
 def _cut_off_sides(mask: np.ndarray) -> list[str]:
     """The sides of the frame the garment runs into (a strip of garment pixels along them)."""
     ys, xs = np.nonzero(mask)
@@ -246,6 +284,7 @@ def segment_person(
     weights: str | Path | None = None,
     fallback: dict | None = None,
     refine_cut: bool = True,
+    use_pose: bool = True,
     what: str = "image",
 ) -> tuple[np.ndarray, list[str]]:
     """Segment ``garment`` (tshirt | dress) in a photo of a person.
@@ -253,7 +292,8 @@ def segment_person(
     Returns the (H, W) bool mask and the warnings (also logged). Raises SegmentationError when
     the photo shows no garment of that kind. A photo without a person goes to GrabCut
     (``segment_auto(photo, **fallback)``). ``weights``: the parser's (default: shipped);
-    ``refine_cut``: refine the parser's mask with GrabCut (:func:`refine`).
+    ``refine_cut``: refine the parser's mask with GrabCut (:func:`refine`); ``use_pose``: the
+    pose model's person mask and head as sure background (:func:`pose_background`).
     """
     photo = check_image(photo, what)
     if garment not in GARMENT_CLASSES:
@@ -278,10 +318,15 @@ def segment_person(
             raise SegmentationError(f"{what}: no person found, and {err}") from None
     keep = _one_person(labels, cls, notes)
     keep = cv2.resize(keep.astype(np.uint8), (photo.shape[1], photo.shape[0])) > 0
-    if refine_cut:
-        mask = refine(photo, lambda shape: result.margin(cls, shape)) & keep
-    else:
-        mask = (result.margin(cls) > 0) & keep
+    exclude = pose_background(photo, labels, keep, cls) if use_pose else None
+
+    def margin_of(shape=None):
+        m = result.margin(cls, shape)
+        if exclude is not None:
+            m[cv2.resize(exclude.astype(np.uint8), (m.shape[1], m.shape[0])) > 0] = -1.0
+        return m
+
+    mask = (refine(photo, margin_of) if refine_cut else margin_of() > 0) & keep
     mask = _garment_pieces(mask)
     if mask.mean() < 0.002:
         seen = np.bincount(labels.ravel(), minlength=len(PARSER_CLASSES)) / labels.size

@@ -1,0 +1,52 @@
+"""segment.pose: MediaPipe's pose landmark model (installed by `make install`) on a rendered
+anny body: a person it believes in, its mask on the body, the head above the shirt."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from garmentnet.segment.pose import SHA256, install_model, load_pose, model_path
+from segment_scene import BLUE, STUDIO, render  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def dressed(scene_dir):
+    image, shirt = render(scene_dir, res=256, garment=BLUE, trousers=(0.05, 0.05, 0.07), studio=True)
+    body = np.abs(image.astype(int) - image[0, 0].astype(int)).sum(-1) > 30  # not the backdrop
+    return image, shirt, body
+
+
+def test_the_model_is_installed_and_checked():
+    assert model_path().is_file()
+    assert install_model() == model_path()  # already there: checked by sha256, not fetched
+    assert len(SHA256) == 64 and load_pose() is not None
+
+
+def test_pose_on_a_rendered_body(dressed):
+    image, shirt, body = dressed
+    ys, xs = np.nonzero(body)
+    pose = load_pose()(image, (ys.min(), ys.max() + 1, xs.min(), xs.max() + 1))
+    assert pose.points.shape == (33, 2) and pose.person.shape == image.shape[:2]
+    from garmentnet.segment.person import POSE_PRESENCE
+
+    assert pose.presence > POSE_PRESENCE  # low (~0.2): the legs are cut off by the frame
+    assert pose.person[shirt].mean() > 0.8 and pose.person[~body].mean() < 0.1
+    nose, shoulders, hips = pose.points[0], pose.points[[11, 12]], pose.points[[23, 24]]
+    assert nose[1] < shoulders[:, 1].min() < hips[:, 1].min()  # upright: head, shoulders, hips
+    head = pose.head(image.shape[:2])
+    assert head.any() and (head & shirt).sum() < 0.02 * shirt.sum()
+
+
+def test_pose_background_rules_out_backdrop_and_head_not_the_shirt(dressed):
+    from garmentnet.segment.ccp import PARSER_CLASSES
+    from garmentnet.segment.person import parse, pose_background
+
+    image, shirt, body = dressed
+    labels = parse(image).dress_split().labels()
+    keep = np.ones(image.shape[:2], bool)
+    out = pose_background(image, labels, keep, (PARSER_CLASSES.index("upper"),))
+    assert out is not None and out.shape == shirt.shape
+    assert (out & shirt).sum() < 0.02 * shirt.sum()  # the shirt stays
+    assert out[~body].mean() > 0.9  # the backdrop is ruled out
+    assert out[: int(0.1 * image.shape[0])][body[: int(0.1 * image.shape[0])]].mean() > 0.9  # the head
