@@ -7,12 +7,16 @@ import numpy as np
 import pytest
 
 from garmentnet.segment.pose import SHA256, install_model, load_pose, model_path
-from segment_scene import BLUE, STUDIO, render  # noqa: E402
+
+mi = pytest.importorskip("mitsuba")
+from segment_scene import BLUE, render  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def dressed(scene_dir):
-    image, shirt = render(scene_dir, res=256, garment=BLUE, trousers=(0.05, 0.05, 0.07), studio=True)
+    image, shirt = render(
+        scene_dir, res=256, garment=BLUE, trousers=(0.05, 0.05, 0.07), studio=True
+    )
     body = np.abs(image.astype(int) - image[0, 0].astype(int)).sum(-1) > 30  # not the backdrop
     return image, shirt, body
 
@@ -49,4 +53,6 @@ def test_pose_background_rules_out_backdrop_and_head_not_the_shirt(dressed):
     assert out is not None and out.shape == shirt.shape
     assert (out & shirt).sum() < 0.02 * shirt.sum()  # the shirt stays
     assert out[~body].mean() > 0.9  # the backdrop is ruled out
-    assert out[: int(0.1 * image.shape[0])][body[: int(0.1 * image.shape[0])]].mean() > 0.9  # the head
+    assert (
+        out[: int(0.1 * image.shape[0])][body[: int(0.1 * image.shape[0])]].mean() > 0.9
+    )  # the head
