@@ -230,14 +230,22 @@ DATA = {
 }
 
 
-def _how_to_rebuild(size: str) -> list[str]:
+def _how_to_rebuild(size: str, draws: int = 1) -> list[str]:
+    env = f"DRAWS={draws} " if draws > 1 else ""
+    renders = (
+        f" (`DRAWS={draws}`: each simulated frame rendered {draws} times, the `-d{draws}` datasets "
+        f"re-rendered from the one-render ones by `synth.rerender --draws {draws}`; about three "
+        "times the default's training, ~6 h on the 2-core CPU, resumable run by run, or minutes "
+        "on a GPU with `TRAINER=gpu`; the default, one render per frame, fits 3 h)"
+        if draws > 1 else ""
+    )  # fmt: skip
     return [
         "# DeepGarment's Tables 1 and 2, reproduced on generated data",
         "",
         "<!-- written by garmentnet.eval.report; do not edit by hand -->",
         "",
-        f"Rebuild this page, its CSVs and figures from nothing: `make reproduce` (or "
-        f"`SIZE={size} bash scripts/reproduce.sh`). That runs, in order:",
+        f"Rebuild this page, its CSVs and figures from nothing: `{env}make reproduce` (or "
+        f"`{env}SIZE={size} bash scripts/reproduce.sh`){renders}. That runs, in order:",
         "",
         "```",
         f"python generate.py -m garment=tshirt size={size} out_dir=datasets/tshirt-{size} \\",
@@ -366,7 +374,8 @@ def page(
     ``sensitivity`` / ``recipe`` / ``data_recipe``: the JSON of the stance check, of
     ``bench_recipe.py`` and of ``bench_data_recipe.py``."""
     n_epochs = parse_epochs(epochs)
-    out = [*_how_to_rebuild(size), *_setup(splits["random"], size, n_epochs)]
+    draws = max((int(r.get("draws", 1) or 1) for rows in splits.values() for r in rows), default=1)
+    out = [*_how_to_rebuild(size, draws), *_setup(splits["random"], size, n_epochs)]
     out += [
         "## Does the main row read its image?",
         "",
