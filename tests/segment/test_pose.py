@@ -56,3 +56,17 @@ def test_pose_background_rules_out_backdrop_and_head_not_the_shirt(dressed):
     assert (
         out[: int(0.1 * image.shape[0])][body[: int(0.1 * image.shape[0])]].mean() > 0.9
     )  # the head
+
+
+def test_without_the_model_the_parser_works_alone(dressed, tmp_path, monkeypatch, caplog):
+    from garmentnet.segment import segment_person
+
+    image, shirt, _ = dressed
+    monkeypatch.setenv("GARMENTNET_CACHE", str(tmp_path))  # no pose model there
+    load_pose.cache_clear()
+    try:
+        assert load_pose() is None and "pose model is not available" in caplog.text
+        mask, _ = segment_person(image, "tshirt")
+        assert (mask & shirt).sum() > 0.8 * shirt.sum()
+    finally:
+        load_pose.cache_clear()

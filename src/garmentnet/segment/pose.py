@@ -156,4 +156,7 @@ def load_pose() -> PoseEstimator | None:
 if __name__ == "__main__":
     if sys.argv[1:] != ["--install"]:
         raise SystemExit("usage: python -m garmentnet.segment.pose --install")
-    print(install_model())
+    try:
+        print(install_model())
+    except (OSError, RuntimeError, StopIteration, subprocess.CalledProcessError) as err:
+        raise SystemExit(f"{WHEEL}: the pose model could not be installed ({err})") from None
