@@ -73,3 +73,15 @@ def test_parser_on_held_out_ccp_photos():
         truth, trousers = target_mask(labels, "tshirt"), np.isin(labels, (25, 27, 31, 53))
         assert (mask & truth).sum() / (mask | truth).sum() >= 0.6, p.id
         assert (mask & trousers).sum() <= 0.02 * max(trousers.sum(), 1), p.id
+
+
+@pytest.mark.skipif(not os.environ.get("GARMENTNET_CCP"), reason="GARMENTNET_CCP not set")
+def test_steps_figure_has_a_row_per_photo(tmp_path):
+    import imageio.v3 as iio
+
+    from garmentnet.eval.segmentation_figure import ROW_HEIGHT, steps_figure
+
+    path = steps_figure(os.environ["GARMENTNET_CCP"], ["0150", "0214"], tmp_path / "steps.jpg")
+    sheet = iio.imread(path)
+    assert sheet.shape[0] == 2 * ROW_HEIGHT and sheet.shape[1] > 3 * ROW_HEIGHT // 2
+    assert not list(tmp_path.glob(".*tmp*"))  # written under a temporary name, then renamed

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from garmentnet.atomic import atomic_path, atomic_write_json, atomic_write_text
+from garmentnet.eval.segmentation_figure import steps_figure
 from garmentnet.segment.ccp import eval_photos, read_labels, read_photo, target_mask
 
 __all__ = ["evaluate_segmentation", "main", "summarize"]
@@ -229,6 +230,7 @@ def _run(a) -> int:
     rows, masks = evaluate_segmentation(a.ccp)
     summary = {"segmentation": summarize(rows)}
     _write_csv(out / "segmentation.csv", rows)
+    steps_figure(a.ccp, path=out / "segmentation_steps.jpg")
     if a.tshirt_ckpt or a.dress_ckpt:
         # CCP's T-shirt photos are all frontal street photos with the arms hanging
         items = [{"id": p.id, "group": p.group, "garment": p.garment, "photo": read_photo(a.ccp, p.id),
