@@ -42,20 +42,18 @@ ROW_HEIGHT = 320
 
 
 def _pose_panel(photo: np.ndarray, labels: np.ndarray) -> np.ndarray:
-    from garmentnet.segment.pose import load_pose
+    from garmentnet.segment.person import person_pose
 
     panel = (0.35 * photo).astype(np.uint8)
-    estimator, h, w = load_pose(), *photo.shape[:2]
-    fg = cv2.resize((labels != 0).astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST) > 0
-    if estimator is None or not fg.any():
+    pose = person_pose(photo, labels, np.ones(photo.shape[:2], bool))
+    if pose is None:
         return panel
-    ys, xs = np.nonzero(fg)
-    pose = estimator(photo, (ys.min(), ys.max() + 1, xs.min(), xs.max() + 1))
     person = pose.person[..., None]
     panel = (panel * (1 - person) + person * (0.5 * photo + [0, 0, 110])).astype(np.uint8)
-    panel[pose.head((h, w))] = (0.5 * panel[pose.head((h, w))] + [110, 0, 0]).astype(np.uint8)
+    head = pose.head(photo.shape[:2])
+    panel[head] = (0.5 * panel[head] + [110, 0, 0]).astype(np.uint8)
     for x, y in pose.points:
-        cv2.circle(panel, (int(x), int(y)), max(2, w // 120), (255, 255, 0), -1)
+        cv2.circle(panel, (int(x), int(y)), max(2, photo.shape[1] // 120), (255, 255, 0), -1)
     return panel
 
 

@@ -50,6 +50,7 @@ __all__ = [
     "grid_size",
     "load_parser",
     "parse",
+    "person_pose",
     "pose_background",
     "refine",
     "segment_person",
@@ -237,30 +238,37 @@ def _garment_pieces(mask: np.ndarray) -> np.ndarray:
     return np.isin(comp, keep)
 
 
-def pose_background(
-    photo: np.ndarray, labels: np.ndarray, keep: np.ndarray, cls: tuple[int, ...]
-) -> np.ndarray | None:
-    """(H, W) bool: where the pose model (``segment.pose``) rules the garment out: outside its
-    person mask (p < ``PERSON_SURE_BG``) and on the head. The crop it sees is the box of the
-    parser's foreground in the kept person. None without the model, or when the model hardly
-    believes in its person or would rule out most of the parser's garment (the two disagree
-    about who is there: the parser alone decides). Measured on CCP: mean IoU 0.795 -> 0.805,
-    lowest photo 0.56 -> 0.62 (docs/real_photos.md)."""
+def _full(grid: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """A (h', w') map on the parser's grid as an (H, W) bool mask at the photo's size."""
+    return cv2.resize(grid.astype(np.uint8), shape[::-1], interpolation=cv2.INTER_NEAREST) > 0
+
+
+def person_pose(photo: np.ndarray, labels: np.ndarray, keep: np.ndarray):
+    """The pose model's answer (``segment.pose.Pose``) on the box of the parser's foreground in
+    the kept person, or None without the model or a foreground."""
     from garmentnet.segment.pose import load_pose  # (python -m garmentnet.segment.pose: not twice)
 
     estimator = load_pose()
-    h, w = photo.shape[:2]
-
-    def full(grid):
-        return cv2.resize(grid.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST) > 0
-
-    fg = full(labels != 0) & keep
+    fg = _full(labels != 0, photo.shape[:2]) & keep
     if estimator is None or not fg.any():
         return None
     ys, xs = np.nonzero(fg)
-    pose = estimator(photo, (ys.min(), ys.max() + 1, xs.min(), xs.max() + 1))
-    out = (pose.person < PERSON_SURE_BG) | pose.head((h, w), HEAD_SCALE)
-    garment = full(np.isin(labels, cls)) & keep
+    return estimator(photo, (ys.min(), ys.max() + 1, xs.min(), xs.max() + 1))
+
+
+def pose_background(
+    photo: np.ndarray, labels: np.ndarray, keep: np.ndarray, cls: tuple[int, ...]
+) -> np.ndarray | None:
+    """(H, W) bool: where the pose model (:func:`person_pose`) rules the garment out: outside
+    its person mask (p < ``PERSON_SURE_BG``) and on the head. None without the model, or when
+    the model hardly believes in its person or would rule out most of the parser's garment (the
+    two disagree about who is there: the parser alone decides). Measured on CCP: mean IoU
+    0.795 -> 0.805, lowest photo 0.56 -> 0.62 (docs/real_photos.md)."""
+    pose = person_pose(photo, labels, keep)
+    if pose is None:
+        return None
+    out = (pose.person < PERSON_SURE_BG) | pose.head(photo.shape[:2], HEAD_SCALE)
+    garment = _full(np.isin(labels, cls), photo.shape[:2]) & keep
     if pose.presence < POSE_PRESENCE or (garment & out).sum() > 0.5 * garment.sum():
         return None
     return out
