@@ -10,7 +10,7 @@
 #   SIZE=paper  the paper's scale on a GPU: TRAINER=gpu, 100 epochs (generate on a cluster first:
 #               see conf/size/paper.yaml; DATA_JOBS only sets the local processes)
 #   CMU=FILE    the CMU trial added to the six built-in motions (default: the shared fixture)
-#   DRAWS=3     three renders per simulated frame (datasets/*-d3); with 16 T-shirt epochs (864
+#   DRAWS=3     three renders per simulated frame (datasets/*-d3, docs/d3/results.md); with 16 T-shirt epochs (864
 #               steps) t1_gfg_full reached 0.33 x blind MSE (bench/results/data_recipe.json),
 #               ~3x the training time of the default: a GPU (TRAINER=gpu) or a larger CPU;
 #               the -d3 sets are re-rendered from the one-render sets when those exist
@@ -24,13 +24,13 @@ PY=${PY:-.venv/bin/python}
 SIZE=${SIZE:-repro}
 CMU=${CMU:-../shared/fixtures/cmu/01_01.bvh}
 DATA_JOBS=${DATA_JOBS:-2}
-OUT=${OUT:-logs/reproduce/$SIZE}
-DOCS=${DOCS:-docs}
 # DRAWS renders per simulated frame (render.draws). On the 2-core CPU the 3 h budget allows ~300
 # optimizer steps per row, where three renders buy nothing over one and cost ~20 min of rendering;
 # with the steps to use them (a GPU: DRAWS=3 TRAINER=gpu) they do (docs/performance.md)
 DRAWS=${DRAWS:-1}
 SUFFIX=$([ "$DRAWS" -gt 1 ] && echo "-d$DRAWS" || true)
+OUT=${OUT:-logs/reproduce/$SIZE$SUFFIX}
+DOCS=${DOCS:-$([ "$DRAWS" -gt 1 ] && echo "docs/d$DRAWS" || echo docs)}  # the two pages side by side
 TSHIRT=datasets/tshirt-$SIZE$SUFFIX
 DRESS=datasets/dress-$SIZE$SUFFIX
 case "$SIZE" in

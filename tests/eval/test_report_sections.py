@@ -35,3 +35,22 @@ def test_each_variant_is_a_row_and_a_row_that_loses_to_knn_says_so():
     )
     assert "2400 (not beaten)" in rows[1] and rows[1].endswith("| — |")
     assert "a CPU (2 cores)" in lines[0]
+
+
+def test_the_rebuild_line_names_the_renders_per_frame():
+    from garmentnet.eval.report_sections import rebuild_section
+
+    one, three = "\n".join(rebuild_section("repro")), "\n".join(rebuild_section("repro", 3))
+    assert "`make reproduce`" in one and "DRAWS" not in one and "--docs docs\n" in one + "\n"
+    assert "`DRAWS=3 make reproduce`" in three and "synth.rerender --draws 3" in three
+    assert "datasets/tshirt-repro-d3" in three and "--docs docs/d3" in three
+
+
+def test_the_default_page_points_at_the_three_render_page(tmp_path):
+    from garmentnet.eval.report_sections import other_page_section
+
+    assert other_page_section(tmp_path, 1) == []  # none written yet
+    (tmp_path / "d3").mkdir()
+    (tmp_path / "d3" / "results.md").write_text("# three renders\n")
+    assert "[d3/results.md](d3/results.md)" in other_page_section(tmp_path, 1)[0]
+    assert other_page_section(tmp_path / "d3", 3) == []  # not from the page itself

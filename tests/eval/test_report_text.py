@@ -14,11 +14,3 @@ def test_budget_counts_steps_from_images_and_names_the_renders():
         "1719 training images (573 frames × 3 renders), 864 optimizer steps (16 epochs of 54 batches)"
     )
     assert _budget({"garment": "other", "n_train": 10}, epochs) == "10 training frames"
-
-
-def test_the_rebuild_line_names_the_renders_per_frame():
-    from garmentnet.eval.report_text import _how_to_rebuild
-
-    one, three = "\n".join(_how_to_rebuild("repro")), "\n".join(_how_to_rebuild("repro", 3))
-    assert "`make reproduce`" in one and "DRAWS" not in one
-    assert "`DRAWS=3 make reproduce`" in three and "synth.rerender --draws 3" in three

@@ -10,15 +10,73 @@ whose sentences follow the numbers.
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 __all__ = [
-    "TARGETS", "data_recipe_section", "recipe_section", "sensitivity_section", "split_section",
-    "targets_section",
+    "TARGETS", "data_recipe_section", "docs_dir", "other_page_section", "rebuild_section",
+    "recipe_section", "sensitivity_section", "split_section", "targets_section",
 ]  # fmt: skip
 
 # (split, experiment) -> the largest test MSE / blind MSE that counts as having read the image
 TARGETS = {("random", "t1_gfg_full"): 0.35, ("sequence", "t1_gfg_full"): 0.6}
+
+
+def docs_dir(draws: int) -> str:
+    """Where ``make reproduce`` writes the page: ``docs``, or ``docs/d<draws>`` for the
+    several-render reproduction (so the two pages stand side by side)."""
+    return "docs" if draws <= 1 else f"docs/d{draws}"
+
+
+def rebuild_section(size: str, draws: int = 1) -> list[str]:
+    """The page's title and the commands that rebuild it."""
+    env = f"DRAWS={draws} " if draws > 1 else ""
+    sfx = f"-d{draws}" if draws > 1 else ""
+    renders = (
+        f" (`DRAWS={draws}`: each simulated frame rendered {draws} times, the `-d{draws}` datasets "
+        f"re-rendered from the one-render ones by `synth.rerender --draws {draws}`; about three "
+        "times the default's training, ~6 h on the 2-core CPU, resumable run by run, or minutes "
+        "on a GPU with `TRAINER=gpu`; the default, one render per frame, fits 3 h)"
+        if draws > 1 else ""
+    )  # fmt: skip
+    return [
+        "# DeepGarment's Tables 1 and 2, reproduced on generated data",
+        "",
+        "<!-- written by garmentnet.eval.report; do not edit by hand -->",
+        "",
+        f"Rebuild this page, its CSVs and figures from nothing: `{env}make reproduce` (or "
+        f"`{env}SIZE={size} bash scripts/reproduce.sh`){renders}. That runs, in order:",
+        "",
+        "```",
+        f"python generate.py -m garment=tshirt size={size} out_dir=datasets/tshirt-{size}{sfx} \\",
+        "    motion.files=[../shared/fixtures/cmu/01_01.bvh] jobs=2 job='range(0,2)' hydra/launcher=joblib",
+        f"python generate.py -m garment=dress size={size}_dress out_dir=datasets/dress-{size}{sfx} ...   # same flags",
+        f"python train.py -m experiment='glob(t1_*)' data.root=datasets/tshirt-{size}{sfx} data.split=SPLIT \\",
+        "    trainer.max_epochs=EPOCHS callbacks=best_weights            # SPLIT = random, sequence",
+        f"python train.py -m experiment='glob(t2_*)' data.root=datasets/dress-{size}{sfx} data.split=SPLIT ...",
+        f"python evaluate.py ckpt_glob='logs/reproduce/{size}{sfx}/train/SPLIT/**/best.ckpt' \\",
+        f"    out_dir=logs/reproduce/{size}{sfx}/eval/SPLIT samples=4",
+        f"python -m garmentnet.eval.report --eval-dir logs/reproduce/{size}{sfx}/eval --docs {docs_dir(draws)}",
+        "```",
+        "",
+        "The exact flags are in `scripts/reproduce.sh`. Every number below is in "
+        "`results/random.csv` or `results/sequence.csv` (written by `evaluate.py`, copied "
+        "unchanged) or, for differences, `results/comparisons.csv`.",
+        "",
+    ]
+
+
+def other_page_section(docs: Path, draws: int) -> list[str]:
+    """A pointer from the default page to the three-render page (``DRAWS=3``), when it exists."""
+    other = docs / "d3" / "results.md"  # docs_dir(3), seen from docs_dir(1)
+    if draws > 1 or not other.is_file():
+        return []
+    rel = os.path.relpath(other, docs)
+    return [
+        "The same tables with three renders per simulated frame (`DRAWS=3 make reproduce`, about "
+        f"three times the training): [{rel}]({rel}).",
+        "",
+    ]
 
 
 def _row(splits: dict, split: str, experiment: str) -> dict | None:

@@ -230,42 +230,6 @@ DATA = {
 }
 
 
-def _how_to_rebuild(size: str, draws: int = 1) -> list[str]:
-    env = f"DRAWS={draws} " if draws > 1 else ""
-    renders = (
-        f" (`DRAWS={draws}`: each simulated frame rendered {draws} times, the `-d{draws}` datasets "
-        f"re-rendered from the one-render ones by `synth.rerender --draws {draws}`; about three "
-        "times the default's training, ~6 h on the 2-core CPU, resumable run by run, or minutes "
-        "on a GPU with `TRAINER=gpu`; the default, one render per frame, fits 3 h)"
-        if draws > 1 else ""
-    )  # fmt: skip
-    return [
-        "# DeepGarment's Tables 1 and 2, reproduced on generated data",
-        "",
-        "<!-- written by garmentnet.eval.report; do not edit by hand -->",
-        "",
-        f"Rebuild this page, its CSVs and figures from nothing: `{env}make reproduce` (or "
-        f"`{env}SIZE={size} bash scripts/reproduce.sh`){renders}. That runs, in order:",
-        "",
-        "```",
-        f"python generate.py -m garment=tshirt size={size} out_dir=datasets/tshirt-{size} \\",
-        "    motion.files=[../shared/fixtures/cmu/01_01.bvh] jobs=2 job='range(0,2)' hydra/launcher=joblib",
-        f"python generate.py -m garment=dress size={size}_dress out_dir=datasets/dress-{size} ...   # same flags",
-        f"python train.py -m experiment='glob(t1_*)' data.root=datasets/tshirt-{size} data.split=SPLIT \\",
-        "    trainer.max_epochs=EPOCHS callbacks=best_weights            # SPLIT = random, sequence",
-        f"python train.py -m experiment='glob(t2_*)' data.root=datasets/dress-{size} data.split=SPLIT ...",
-        f"python evaluate.py ckpt_glob='logs/reproduce/{size}/train/SPLIT/**/best.ckpt' \\",
-        f"    out_dir=logs/reproduce/{size}/eval/SPLIT samples=4",
-        f"python -m garmentnet.eval.report --eval-dir logs/reproduce/{size}/eval --docs docs",
-        "```",
-        "",
-        "The exact flags are in `scripts/reproduce.sh`. Every number below is in "
-        "`results/random.csv` or `results/sequence.csv` (written by `evaluate.py`, copied "
-        "unchanged) or, for differences, `results/comparisons.csv`.",
-        "",
-    ]
-
-
 def _setup(rnd: list[dict], size: str, n_epochs: dict[str, int]) -> list[str]:
     n = {g: next((r for r in rnd if r["garment"] == g), None) for g in PAPER_ROWS}
     out = ["## Setup", "", f"- **Data.** {DATA.get(size, f'size={size}')}"]
@@ -312,6 +276,13 @@ def _split_results(
     for g in PAPER_ROWS:
         if any(r["garment"] == g for r in rows):
             out += [f"### {TABLES[g]}", "", *_table(rows, g), ""]
+        else:  # a page of part of the tables (an interrupted or partial reproduction): say so
+            out += [
+                f"### {TABLES[g]}",
+                "",
+                f"Not trained for this page: no {g} rows were evaluated.",
+                "",
+            ]
     return out + [
         f"### The paper's conclusions on the {split} split",
         "",
@@ -338,8 +309,9 @@ CAPTIONS = {
 
 
 def _training_and_figures(figs: dict, docs: Path, sensitivity, recipe, data_recipe) -> list[str]:
-    recipe_png = docs / "figures" / "training_recipe.png"
-    recipe_rel = _rel(recipe_png, docs) if recipe_png.is_file() else None
+    # bench_recipe.py's figure lives in docs/figures; a page in a subfolder of docs shares it
+    found = [d / "figures" / "training_recipe.png" for d in (docs, docs.parent)]
+    recipe_rel = next((_rel(f, docs) for f in found if f.is_file()), None)
     out = ["## Training recipe", "", *report_sections.recipe_section(recipe, recipe_rel), ""]
     if data_recipe:
         out += ["### What the data buys", "", *report_sections.data_recipe_section(data_recipe), ""]
@@ -375,12 +347,13 @@ def page(
     ``bench_recipe.py`` and of ``bench_data_recipe.py``."""
     n_epochs = parse_epochs(epochs)
     draws = max((int(r.get("draws", 1) or 1) for rows in splits.values() for r in rows), default=1)
-    out = [*_how_to_rebuild(size, draws), *_setup(splits["random"], size, n_epochs)]
+    out = [*report_sections.rebuild_section(size, draws), *_setup(splits["random"], size, n_epochs)]
     out += [
         "## Does the main row read its image?",
         "",
         *report_sections.targets_section(splits),
         "",
+        *report_sections.other_page_section(docs, draws),
     ]
     for split, rows in splits.items():
         out += _split_results(split, rows, checks[split], n_epochs)
