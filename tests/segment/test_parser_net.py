@@ -31,3 +31,40 @@ def test_small_enough_to_ship():
 def test_bad_shape():
     with pytest.raises(ValueError, match=r"\(B, 3, H, W\)"):
         HumanParser()(torch.rand(3, 64, 64))
+
+
+def test_pose_channels_forward_backward_and_shape_check():
+    torch.manual_seed(0)
+    net = HumanParser(pose_channels=5)
+    images, pose = torch.rand(2, 3, 64, 96), torch.rand(2, 5, 64, 96)
+    logits = net(images, pose)
+    assert logits.shape == (2, len(PARSER_CLASSES), 64, 96) and torch.isfinite(logits).all()
+    logits.logsumexp(1).mean().backward()
+    assert net.stem[0].weight.grad[:, 3:].abs().sum() > 0  # the maps reach the stem
+    assert net(images).shape == logits.shape  # no pose: zero maps
+    with pytest.raises(ValueError, match=r"pose: expected \(2, 5, 64, 96\)"):
+        net(images, pose[:, :4])
+
+
+def test_widen_stem_keeps_a_trained_parser_as_it_was():
+    torch.manual_seed(0)
+    net = HumanParser().eval()
+    images = torch.rand(1, 3, 64, 96)
+    before = net(images)
+    net.widen_stem(5)
+    assert net.pose_channels == 5
+    assert torch.allclose(net(images, torch.rand(1, 5, 64, 96)), before, atol=1e-6)
+
+
+def test_augment_warps_pose_maps_with_the_image_and_drops_some():
+    from garmentnet.segment.parser_train import augment
+
+    gen = torch.Generator().manual_seed(0)
+    images = torch.rand(8, 3, 80, 50)
+    labels = torch.randint(0, len(PARSER_CLASSES), (8, 80, 50))
+    pose = torch.ones(8, 5, 80, 50)
+    x, y = augment(images, labels, gen, pose, pose_dropout=0.5)
+    assert x.shape == (8, 8, *INPUT_SIZE) and y.shape == (8, *INPUT_SIZE)
+    dropped = x[:, 3:].flatten(1).amax(1) == 0
+    assert 0 < dropped.sum() < 8  # some samples see no pose, the others see it warped
+    assert torch.equal(x[~dropped, 3:] > 0, x[~dropped, 3:4].expand(-1, 5, -1, -1) > 0)

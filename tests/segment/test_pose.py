@@ -40,16 +40,25 @@ def test_pose_on_a_rendered_body(dressed):
     assert nose[1] < shoulders[:, 1].min() < hips[:, 1].min()  # upright: head, shoulders, hips
     head = pose.head(image.shape[:2])
     assert head.any() and (head & shirt).sum() < 0.02 * shirt.sum()
+    maps = pose.maps((128, 128))  # the pose-conditioned parser's input, at another size
+    assert maps.shape == (5, 128, 128) and maps.min() >= 0 and maps.max() <= 1
+    small = shirt[::2, ::2]
+    torso, arms, legs = maps[1] > 0, maps[2] > 0, maps[3] > 0
+    assert (torso & small).sum() > 0.5 * torso.sum()  # the torso quad lies on the shirt
+    rows = np.arange(128)[:, None]
+    assert arms.any() and legs.any()
+    assert (rows * legs).sum() / legs.sum() > (rows * torso).sum() / torso.sum()  # legs below
 
 
 def test_pose_background_rules_out_backdrop_and_head_not_the_shirt(dressed):
     from garmentnet.segment.ccp import PARSER_CLASSES
-    from garmentnet.segment.person import parse, pose_background
+    from garmentnet.segment.person import parse, person_pose, pose_background
 
     image, shirt, body = dressed
     labels = parse(image).dress_split().labels()
     keep = np.ones(image.shape[:2], bool)
-    out = pose_background(image, labels, keep, (PARSER_CLASSES.index("upper"),))
+    pose = person_pose(image, labels, keep)
+    out = pose_background(pose, labels, keep, (PARSER_CLASSES.index("upper"),))
     assert out is not None and out.shape == shirt.shape
     assert (out & shirt).sum() < 0.02 * shirt.sum()  # the shirt stays
     assert out[~body].mean() > 0.9  # the backdrop is ruled out

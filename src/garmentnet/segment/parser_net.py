@@ -9,6 +9,9 @@ downloaded here, and none ships in a registry package.
 
     net = HumanParser()
     logits = net(images)        # (B, 3, H, W) float in [0, 1] -> (B, C, H, W), H, W ÷ 32
+
+    net = HumanParser(pose_channels=5)    # also reads the pose model's maps (pose.Pose.maps)
+    logits = net(images, pose)  # pose (B, 5, H, W) in [0, 1], or None: no pose (all zero)
 """
 
 from __future__ import annotations
@@ -56,12 +59,19 @@ class InvertedResidual(nn.Module):
 
 
 class HumanParser(nn.Module):
-    """(B, 3, H, W) RGB in [0, 1] -> (B, len(PARSER_CLASSES), H, W) logits."""
+    """(B, 3, H, W) RGB in [0, 1] (and, with ``pose_channels``, (B, K, H, W) pose maps) ->
+    (B, len(PARSER_CLASSES), H, W) logits."""
 
-    def __init__(self, widths=(16, 24, 40, 64, 96), classes: int = len(PARSER_CLASSES)):
+    def __init__(
+        self,
+        widths=(16, 24, 40, 64, 96),
+        classes: int = len(PARSER_CLASSES),
+        pose_channels: int = 0,
+    ):
         super().__init__()
         w1, w2, w3, w4, w5 = widths
-        self.stem = conv_bn(3, w1, stride=2)  # /2
+        self.pose_channels = pose_channels
+        self.stem = conv_bn(3 + pose_channels, w1, stride=2)  # /2
         self.enc2 = nn.Sequential(InvertedResidual(w1, w2, 2), InvertedResidual(w2, w2))  # /4
         self.enc3 = nn.Sequential(InvertedResidual(w2, w3, 2), InvertedResidual(w3, w3))  # /8
         self.enc4 = nn.Sequential(InvertedResidual(w3, w4, 2), InvertedResidual(w4, w4))  # /16
@@ -77,10 +87,30 @@ class HumanParser(nn.Module):
         self.register_buffer("mean", torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1))
         self.register_buffer("std", torch.tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1))
 
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
+    def widen_stem(self, pose_channels: int) -> None:
+        """Add ``pose_channels`` input channels whose stem weights are zero, so a trained
+        RGB parser starts as it was and learns to use the maps (``parser_train --init``)."""
+        conv = self.stem[0]
+        new = nn.Conv2d(3 + pose_channels, conv.out_channels, conv.kernel_size, conv.stride,
+                        conv.padding, bias=False)  # fmt: skip
+        with torch.no_grad():
+            new.weight.zero_()
+            new.weight[:, :3] = conv.weight
+        self.stem[0], self.pose_channels = new, pose_channels
+
+    def forward(self, images: torch.Tensor, pose: torch.Tensor | None = None) -> torch.Tensor:
         if images.ndim != 4 or images.shape[1] != 3:
             raise ValueError(f"images: expected (B, 3, H, W), got {tuple(images.shape)}")
         x = (images - self.mean) / self.std
+        if self.pose_channels:
+            b, _, h, w = images.shape
+            if pose is None:  # no pose model's answer: the maps the training's pose dropout shows
+                pose = images.new_zeros(b, self.pose_channels, h, w)
+            if pose.shape != (b, self.pose_channels, h, w):
+                raise ValueError(
+                    f"pose: expected {(b, self.pose_channels, h, w)}, got {tuple(pose.shape)}"
+                )
+            x = torch.cat([x, pose], 1)
         feats = []
         for stage in (self.stem, self.enc2, self.enc3, self.enc4, self.enc5):
             x = stage(x)

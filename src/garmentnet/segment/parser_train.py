@@ -54,11 +54,43 @@ def load_split(root, ids, size=STORE_SIZE) -> tuple[np.ndarray, np.ndarray]:
     return photos, labels
 
 
-def augment(images: torch.Tensor, labels: torch.Tensor, generator: torch.Generator):
-    """(B, 3, H, W) float, (B, H, W) long at STORE_SIZE -> both at INPUT_SIZE, augmented."""
+def pose_inputs(photos: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """(N, K, H, W) uint8: the pose model's maps (``pose.Pose.maps``, × 255) for each photo,
+    run as ``segment_person`` runs it: on the box of the person's pixels (here the label map's
+    foreground, at inference the parser's). All zero where the model hardly sees a person."""
+    from tqdm import tqdm
+
+    from garmentnet.segment.person import POSE_PRESENCE
+    from garmentnet.segment.pose import POSE_CHANNELS, load_pose
+
+    estimator = load_pose()
+    if estimator is None:
+        raise FileNotFoundError(
+            "the pose model is not installed: python -m garmentnet.segment.pose --install"
+        )
+    out = np.zeros((len(photos), len(POSE_CHANNELS), *photos.shape[1:3]), np.uint8)
+    for i in tqdm(range(len(photos)), desc="pose maps", unit="photo", leave=False):
+        ys, xs = np.nonzero(labels[i])
+        if not len(ys):
+            continue
+        pose = estimator(photos[i], (ys.min(), ys.max() + 1, xs.min(), xs.max() + 1))
+        if pose.presence >= POSE_PRESENCE:
+            out[i] = np.round(255 * pose.maps(photos.shape[1:3])).astype(np.uint8)
+    return out
+
+
+def augment(images: torch.Tensor, labels: torch.Tensor, generator: torch.Generator,
+            pose: torch.Tensor | None = None, pose_dropout: float = 0.25):  # fmt: skip
+    """(B, 3, H, W) float, (B, H, W) long at STORE_SIZE -> both at INPUT_SIZE, augmented.
+    With ``pose`` (B, K, H, W) float: the maps warped with the image and, for a share
+    ``pose_dropout`` of the batch, zeroed (the parser's first pass and photos without a pose
+    see zeros) -> images (B, 3 + K, H, W)."""
     import kornia.augmentation as K
 
     b = images.shape[0]
+    if pose is not None:
+        drop = torch.rand(b, generator=generator) < pose_dropout
+        images = torch.cat([images, pose * (~drop).float().view(b, 1, 1, 1)], 1)
     geo = K.RandomAffine(
         degrees=10, translate=(0.15, 0.15), scale=(0.55, 1.8), p=1.0, padding_mode="zeros"
     )
@@ -69,8 +101,8 @@ def augment(images: torch.Tensor, labels: torch.Tensor, generator: torch.Generat
     onehot = geo(onehot, params=params)
     onehot[:, 0] += (onehot.sum(1) < 0.5).float()  # what the warp brought in is background
     images[flip], onehot[flip] = images[flip].flip(-1), onehot[flip].flip(-1)
-    images = K.ColorJitter(0.3, 0.3, 0.3, 0.05, p=0.9)(images)
-    images = K.RandomGaussianBlur((5, 5), (0.1, 1.2), p=0.3)(images)
+    rgb = K.ColorJitter(0.3, 0.3, 0.3, 0.05, p=0.9)(images[:, :3])
+    images = torch.cat([K.RandomGaussianBlur((5, 5), (0.1, 1.2), p=0.3)(rgb), images[:, 3:]], 1)
     images = F.interpolate(images, size=INPUT_SIZE, mode="bilinear", align_corners=False)
     onehot = F.interpolate(onehot, size=INPUT_SIZE, mode="bilinear", align_corners=False)
     return images.clamp(0, 1), onehot.argmax(1)
@@ -94,50 +126,44 @@ def class_iou(pred: torch.Tensor, labels: torch.Tensor, classes: int) -> np.ndar
 
 @torch.no_grad()
 def predict_batches(net, images: torch.Tensor, batch: int = 32) -> torch.Tensor:
+    """(N, 3 [+ K], H, W) -> (N, *INPUT_SIZE) class ids; channels past 3 are the pose maps."""
     net.eval()
     out = []
     for i in range(0, len(images), batch):
         x = F.interpolate(images[i : i + batch], size=INPUT_SIZE, mode="bilinear")
-        out.append(net(x).argmax(1))
+        pose = x[:, 3:] if x.shape[1] > 3 else None
+        out.append(net(x[:, :3], pose).argmax(1))
     return torch.cat(out)
 
 
 def train_parser(
     root, out, *, epochs: int = 40, batch: int = 16, lr: float = 3e-3, val_count: int = 40,
     seed: int = 0, threads: int | None = None, init: str | None = None,
-    renders: tuple[tuple[str, int], ...] = (),
+    renders: tuple[tuple[str, int], ...] = (), pose: bool = False, cache: str | None = None,
 ) -> dict:  # fmt: skip
     """Train on CCP minus the evaluation subset; write the best epoch's weights to ``out``.
     ``init``: start from these parser weights (a second, warm-restarted schedule).
     ``renders``: (dataset root, count) pairs: that many full-body renders of each generated
-    dataset's samples (``segment.synthetic``) join the training photos."""
+    dataset's samples (``segment.synthetic``) join the training photos. ``pose``: the parser
+    also reads the pose model's maps (:func:`pose_inputs`); from an RGB ``init``, its stem gets
+    zero weights for them (``HumanParser.widen_stem``). ``cache``: a folder that keeps the
+    training arrays (renders and pose maps take minutes) for the next run with the same data."""
     from tqdm import tqdm
 
     torch.manual_seed(seed)
     if threads:
         torch.set_num_threads(threads)
-    held_out = {p.id for p in eval_photos()}
-    pool = [i for i in annotated_ids(root) if i not in held_out]
-    rng = np.random.default_rng(seed)
-    rng.shuffle(pool)
-    val_ids, train_ids = sorted(pool[:val_count]), sorted(pool[val_count:])
-    photos, labels = load_split(root, train_ids)
-    if renders:
-        from garmentnet.segment.synthetic import render_parsing_samples
-
-        extra = [
-            render_parsing_samples(r, count=n, seed=seed + i) for i, (r, n) in enumerate(renders)
-        ]
-        photos = np.concatenate([photos, *(e[0] for e in extra)])
-        labels = np.concatenate([labels, *(e[1] for e in extra)])
-    train_x, train_y = to_tensors(photos, labels)
-    val_x, val_y = to_tensors(*load_split(root, val_ids))
+    train_ids, val_ids = split_ids(root, seed=seed, val_count=val_count)
+    arrays = training_arrays(root, train_ids, val_ids, renders=renders, seed=seed, pose=pose,
+                             cache=cache)  # fmt: skip
+    train_x, train_y = to_tensors(arrays["photos"], arrays["labels"])
+    val_x, val_y = to_tensors(arrays["val_photos"], arrays["val_labels"])
+    train_pose = torch.from_numpy(arrays["pose"]) if pose else None
+    if pose:
+        val_x = torch.cat([val_x, torch.from_numpy(arrays["val_pose"]) / 255.0], 1)
     val_y = F.interpolate(val_y[:, None].float(), size=INPUT_SIZE, mode="nearest")[:, 0].long()
 
-    net = HumanParser()
-    if init:
-        payload = torch.load(init, map_location="cpu", weights_only=True)
-        net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
+    net = init_parser(init, pose_channels=train_pose.shape[1] if pose else 0)
     n_train = len(train_x)
     steps = epochs * (n_train // batch)
     opt = torch.optim.AdamW(net.parameters(), lr=lr, weight_decay=1e-4)
@@ -153,8 +179,9 @@ def train_parser(
         bar = tqdm(range(n_train // batch), desc=f"epoch {epoch + 1}/{epochs}", leave=False)
         for k in bar:
             idx = order[k * batch : (k + 1) * batch]
-            x, y = augment(train_x[idx], train_y[idx], gen)
-            loss = F.cross_entropy(net(x), y, weight=weight)
+            maps = None if train_pose is None else train_pose[idx].float() / 255.0
+            x, y = augment(train_x[idx], train_y[idx], gen, maps)
+            loss = F.cross_entropy(net(x[:, :3], x[:, 3:] if pose else None), y, weight=weight)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -172,15 +199,76 @@ def train_parser(
             best = garment
             save_parser(net, out, meta={"epoch": epoch + 1, "val_garment_iou": garment})
     log = {"train": len(train_ids), "renders": [list(r) for r in renders], "val": len(val_ids), "epochs": epochs, "batch": batch,
-           "lr": lr, "init": init, "best_val_garment_iou": best, "history": history}  # fmt: skip
+           "lr": lr, "init": init, "pose": pose, "best_val_garment_iou": best, "history": history}  # fmt: skip
     atomic_write_json(Path(out).with_suffix(".json"), log)
     return log
 
 
+def split_ids(root, *, seed: int = 0, val_count: int = 40) -> tuple[list[str], list[str]]:
+    """CCP's annotated photos minus the evaluation subset -> (training ids, validation ids)."""
+    held_out = {p.id for p in eval_photos()}
+    pool = [i for i in annotated_ids(root) if i not in held_out]
+    np.random.default_rng(seed).shuffle(pool)
+    return sorted(pool[val_count:]), sorted(pool[:val_count])
+
+
+def training_arrays(
+    root, train_ids, val_ids, *, renders=(), seed=0, pose=False, cache=None
+) -> dict:
+    """photos, labels (and pose maps) of the training and validation sets; with ``cache``, kept
+    in ``<cache>/parser_data_<key>.npz``, the key a hash of what they are made of."""
+    import hashlib
+    import json
+
+    key = json.dumps([list(train_ids), list(val_ids), [list(r) for r in renders], seed, pose])
+    path = Path(cache or ".") / f"parser_data_{hashlib.sha256(key.encode()).hexdigest()[:16]}.npz"
+    if cache and path.is_file():
+        with np.load(path) as z:
+            return {k: z[k] for k in z.files}
+    photos, labels = load_split(root, train_ids)
+    if renders:
+        from garmentnet.segment.synthetic import render_parsing_samples
+
+        extra = [
+            render_parsing_samples(r, count=n, seed=seed + i) for i, (r, n) in enumerate(renders)
+        ]
+        photos = np.concatenate([photos, *(e[0] for e in extra)])
+        labels = np.concatenate([labels, *(e[1] for e in extra)])
+    val_photos, val_labels = load_split(root, val_ids)
+    out = {"photos": photos, "labels": labels, "val_photos": val_photos, "val_labels": val_labels}
+    if pose:
+        out["pose"], out["val_pose"] = (
+            pose_inputs(photos, labels),
+            pose_inputs(val_photos, val_labels),
+        )
+    if cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as f:
+                np.savez(f, **out)
+    return out
+
+
+def init_parser(init: str | None, pose_channels: int = 0) -> HumanParser:
+    """A new parser, or ``init``'s weights (an RGB parser widened to ``pose_channels``)."""
+    if not init:
+        return HumanParser(pose_channels=pose_channels)
+    payload = torch.load(init, map_location="cpu", weights_only=True)
+    net = HumanParser(pose_channels=int(payload.get("pose_channels", 0)))
+    net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
+    if pose_channels and not net.pose_channels:
+        net.widen_stem(pose_channels)
+    if net.pose_channels != pose_channels:
+        raise ValueError(
+            f"{init}: a parser with {net.pose_channels} pose channels, not {pose_channels}"
+        )
+    return net
+
+
 def save_parser(net: HumanParser, out, meta: dict) -> None:
     state = {k: v.half() if v.is_floating_point() else v for k, v in net.state_dict().items()}
-    payload = {"state_dict": state, "classes": list(PARSER_CLASSES),
-               "input_size": list(INPUT_SIZE), "meta": meta}  # fmt: skip
+    payload = {"state_dict": state, "classes": list(PARSER_CLASSES), "input_size": list(INPUT_SIZE),
+               "pose_channels": net.pose_channels, "meta": meta}  # fmt: skip
     with atomic_path(out) as tmp:
         torch.save(payload, tmp)
 
@@ -196,6 +284,8 @@ def main(argv=None) -> None:
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--init", default=None, help="parser weights to start from")
+    ap.add_argument("--pose", action="store_true", help="also read the pose model's maps")
+    ap.add_argument("--cache", default=None, help="keep the training arrays in this folder")
     ap.add_argument(
         "--renders",
         action="append",
@@ -215,6 +305,8 @@ def main(argv=None) -> None:
         threads=a.threads,
         init=a.init,
         renders=renders,
+        pose=a.pose,
+        cache=a.cache,
     )
 
 

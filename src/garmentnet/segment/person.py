@@ -92,7 +92,7 @@ def load_parser(path: str | Path = WEIGHTS) -> HumanParser:
         raise SegmentationError(
             f"{path}: parser weights for other classes {payload.get('classes')}"
         )
-    net = HumanParser()
+    net = HumanParser(pose_channels=int(payload.get("pose_channels", 0)))
     net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
     net.input_size = tuple(payload["input_size"])
     return net.eval()
@@ -169,21 +169,29 @@ def grid_size(h: int, w: int, input_size: tuple[int, int]) -> tuple[int, int]:
 
 
 @torch.no_grad()
-def parse(photo: np.ndarray, net: HumanParser | None = None) -> Parse:
+def parse(
+    photo: np.ndarray, net: HumanParser | None = None, pose: np.ndarray | None = None
+) -> Parse:
     """Parse an (H, W, 3) uint8 RGB photo: letterbox it into the grid (black bars, as the
-    training's affine warp pads), run on it and its mirror image, softmax."""
+    training's affine warp pads), run on it and its mirror image, softmax. ``pose``: the pose
+    model's maps (K, H, W) float in [0, 1] (``pose.Pose.maps``), for a pose-conditioned parser."""
     net = net or load_parser()
     h, w = photo.shape[:2]
     gh, gw = grid_size(h, w, net.input_size)
     scale = min(gh / h, gw / w)
     sh, sw = max(1, round(h * scale)), max(1, round(w * scale))
     y0, x0 = (gh - sh) // 2, (gw - sw) // 2
-    canvas = np.zeros((gh, gw, 3), np.uint8)
-    canvas[y0 : y0 + sh, x0 : x0 + sw] = cv2.resize(photo, (sw, sh), interpolation=cv2.INTER_AREA)
-    x = torch.from_numpy(canvas).permute(2, 0, 1)[None].float() / 255.0
+    layers = [photo.astype(np.float32) / 255.0] + ([] if pose is None else list(pose))
+    canvas = np.zeros((gh, gw, 3 + (0 if pose is None else len(pose))), np.float32)
+    canvas[y0 : y0 + sh, x0 : x0 + sw] = cv2.resize(
+        np.dstack(layers), (sw, sh), interpolation=cv2.INTER_AREA
+    ).reshape(sh, sw, -1)
+    x = torch.from_numpy(canvas).permute(2, 0, 1)[None]
     # the photo and its mirror image in one batch, averaged: a person's left and right look
-    # alike, and the average removes the parser's left/right bias (measured: docs/real_photos.md)
-    logits = net(torch.cat([x, x.flip(-1)]))
+    # alike, and the average removes the parser's left/right bias (measured: docs/real_photos.md);
+    # the pose maps draw both arms in one channel (and both legs), so they mirror as the photo
+    x = torch.cat([x, x.flip(-1)])
+    logits = net(x[:, :3], x[:, 3:] if pose is not None else None)
     probs = (0.5 * (torch.softmax(logits[0], 0) + torch.softmax(logits[1], 0).flip(-1))).numpy()
     return Parse(probs, (y0, y0 + sh, x0, x0 + sw), (h, w))
 
@@ -257,18 +265,18 @@ def person_pose(photo: np.ndarray, labels: np.ndarray, keep: np.ndarray):
 
 
 def pose_background(
-    photo: np.ndarray, labels: np.ndarray, keep: np.ndarray, cls: tuple[int, ...]
+    pose, labels: np.ndarray, keep: np.ndarray, cls: tuple[int, ...]
 ) -> np.ndarray | None:
-    """(H, W) bool: where the pose model (:func:`person_pose`) rules the garment out: outside
-    its person mask (p < ``PERSON_SURE_BG``) and on the head. None without the model, or when
-    the model hardly believes in its person or would rule out most of the parser's garment (the
-    two disagree about who is there: the parser alone decides). Measured on CCP: mean IoU
+    """(H, W) bool: where the pose model's answer (:func:`person_pose`) rules the garment out:
+    outside its person mask (p < ``PERSON_SURE_BG``) and on the head. None without an answer, or
+    when the model hardly believes in its person or would rule out most of the parser's garment
+    (the two disagree about who is there: the parser alone decides). Measured on CCP: mean IoU
     0.795 -> 0.805, lowest photo 0.56 -> 0.62 (docs/real_photos.md)."""
-    pose = person_pose(photo, labels, keep)
     if pose is None:
         return None
-    out = (pose.person < PERSON_SURE_BG) | pose.head(photo.shape[:2], HEAD_SCALE)
-    garment = _full(np.isin(labels, cls), photo.shape[:2]) & keep
+    shape = pose.person.shape
+    out = (pose.person < PERSON_SURE_BG) | pose.head(shape, HEAD_SCALE)
+    garment = _full(np.isin(labels, cls), shape) & keep
     if pose.presence < POSE_PRESENCE or (garment & out).sum() > 0.5 * garment.sum():
         return None
     return out
@@ -309,9 +317,13 @@ def segment_person(
             f"garment={garment}: the parser segments {', '.join(GARMENT_CLASSES)}"
         )
     cls = tuple(PARSER_CLASSES.index(c) for c in GARMENT_CLASSES[garment])
-    result = parse(photo, load_parser(weights or WEIGHTS))
-    if garment == "tshirt":
-        result = result.dress_split()
+    net = load_parser(weights or WEIGHTS)
+
+    def parsed(pose_maps=None) -> Parse:
+        result = parse(photo, net, pose_maps)
+        return result.dress_split() if garment == "tshirt" else result
+
+    result = parsed()
     labels = result.labels()
     notes: list[str] = []
     skin_hair = np.isin(labels, [PARSER_CLASSES.index("skin"), PARSER_CLASSES.index("hair")])
@@ -326,7 +338,12 @@ def segment_person(
             raise SegmentationError(f"{what}: no person found, and {err}") from None
     keep = _one_person(labels, cls, notes)
     keep = cv2.resize(keep.astype(np.uint8), (photo.shape[1], photo.shape[0])) > 0
-    exclude = pose_background(photo, labels, keep, cls) if use_pose else None
+    pose = person_pose(photo, labels, keep) if use_pose else None
+    if pose is not None and net.pose_channels and pose.presence >= POSE_PRESENCE:
+        # the pose-conditioned parser's second pass, with the maps of the person the first found
+        result = parsed(pose.maps(photo.shape[:2]))
+        labels = result.labels()
+    exclude = pose_background(pose, labels, keep, cls)
 
     def margin_of(shape=None):
         m = result.margin(cls, shape)

@@ -35,7 +35,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-__all__ = ["Pose", "PoseEstimator", "install_model", "load_pose", "model_path"]
+__all__ = ["POSE_CHANNELS", "Pose", "PoseEstimator", "install_model", "load_pose", "model_path"]
 
 log = logging.getLogger(__name__)
 
@@ -46,6 +46,11 @@ SIDE = 256  # the network's input (SIDE × SIDE RGB in [0, 1])
 MARGIN = 1.2  # the crop: the person's box, its longer side × MARGIN, centred (as BlazePose's ROI)
 FACE = slice(0, 11)  # nose, eyes, ears, mouth
 SHOULDERS = (11, 12)
+HIPS = (23, 24)
+# the limbs drawn into the parser's pose channels (landmark chains, BlazePose's numbering)
+ARMS = ((11, 13, 15), (12, 14, 16))  # shoulder, elbow, wrist
+LEGS = ((23, 25, 27), (24, 26, 28))  # hip, knee, ankle
+POSE_CHANNELS = ("person", "torso", "arms", "legs", "head")
 
 
 def model_path() -> Path:
@@ -94,6 +99,35 @@ class Pose:
         disc = np.zeros(shape, np.uint8)
         cv2.circle(disc, (int(round(centre[0])), int(round(centre[1]))), int(round(radius)), 1, -1)
         return disc.astype(bool)
+
+    def maps(self, shape: tuple[int, int]) -> np.ndarray:
+        """(len(POSE_CHANNELS), H, W) float32 in [0, 1]: what the pose-conditioned parser reads
+        beside the photo: the person mask, the torso (the shoulder-hip quadrilateral), the arms
+        and legs as thick polylines and the head disc. A limb's value is its landmarks' least
+        visibility (a hidden arm is drawn faintly, not where the model merely guesses it); the
+        thickness scales with the shoulders' width, so the maps follow the person's size."""
+        h, w = shape
+        out = np.zeros((len(POSE_CHANNELS), h, w), np.float32)
+        out[0] = cv2.resize(self.person, (w, h), interpolation=cv2.INTER_LINEAR)
+        sy, sx = h / self.person.shape[0], w / self.person.shape[1]
+        pts = self.points * np.float32([sx, sy])
+        shoulder = float(np.linalg.norm(pts[SHOULDERS[0]] - pts[SHOULDERS[1]]))
+        quad = pts[[SHOULDERS[0], SHOULDERS[1], HIPS[1], HIPS[0]]]
+        cv2.fillPoly(
+            out[1],
+            [np.round(quad).astype(np.int32)],
+            float(self.visibility[[11, 12, 23, 24]].min()),
+        )
+        for channel, chains, width in ((2, ARMS, 0.25), (3, LEGS, 0.35)):
+            thick = max(1, int(round(width * shoulder)))
+            for chain in chains:
+                for a, b in zip(chain[:-1], chain[1:], strict=True):
+                    value = float(min(self.visibility[a], self.visibility[b]))
+                    pa, pb = (tuple(int(round(c)) for c in pts[i]) for i in (a, b))
+                    cv2.line(out[channel], pa, pb, value, thick)
+        head = self.head(self.person.shape)
+        out[4] = cv2.resize(head.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
+        return out
 
 
 class PoseEstimator:
