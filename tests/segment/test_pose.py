@@ -79,3 +79,27 @@ def test_without_the_model_the_parser_works_alone(dressed, tmp_path, monkeypatch
         assert (mask & shirt).sum() > 0.8 * shirt.sum()
     finally:
         load_pose.cache_clear()
+
+
+def test_a_pose_conditioned_parser_runs_a_second_pass_with_the_maps(dressed, tmp_path, monkeypatch):
+    """The shipped parser widened with zero-weight pose channels is the same parser, so its mask
+    must be the shipped one's, and segment_person must have parsed twice, once with the maps."""
+    import torch
+
+    from garmentnet.segment import person
+    from garmentnet.segment.parser_train import init_parser, save_parser
+
+    image, shirt, _ = dressed
+    weights = tmp_path / "pose_parser.pt"
+    save_parser(init_parser(str(person.WEIGHTS), pose_channels=5), weights, meta={})
+    assert torch.load(weights, weights_only=True)["pose_channels"] == 5
+    calls = []
+    real_parse = person.parse
+    monkeypatch.setattr(
+        person, "parse", lambda p, n, pose=None: calls.append(pose) or real_parse(p, n, pose)
+    )
+    mask, _ = person.segment_person(image, "tshirt", weights=weights)
+    assert len(calls) == 2 and calls[0] is None and calls[1].shape[0] == 5
+    assert calls[1][1].max() > 0.5  # the torso map reached the second pass
+    shipped, _ = person.segment_person(image, "tshirt")
+    assert (mask ^ shipped).sum() < 0.01 * shirt.sum()  # float16 weights: a few pixels may flip

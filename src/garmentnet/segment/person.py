@@ -79,6 +79,7 @@ HEAD_SCALE = 0.6  # the head disc's radius, × the distance from the face to the
 # by the frame (0.18 for the tests' rendered torso, whose person mask is still right), ~1 for
 # the CCP photos; the 50 %-of-the-garment check is the guard against a wrong person
 POSE_PRESENCE = 0.1
+MAPS_SIDE = 512  # the pose maps' longer side (the parser's grid is 256 px high)
 
 
 @functools.lru_cache(maxsize=4)
@@ -174,18 +175,23 @@ def parse(
 ) -> Parse:
     """Parse an (H, W, 3) uint8 RGB photo: letterbox it into the grid (black bars, as the
     training's affine warp pads), run on it and its mirror image, softmax. ``pose``: the pose
-    model's maps (K, H, W) float in [0, 1] (``pose.Pose.maps``), for a pose-conditioned parser."""
+    model's maps (K, h, w) float in [0, 1] at the photo's aspect ratio (``pose.Pose.maps``), for
+    a pose-conditioned parser."""
     net = net or load_parser()
     h, w = photo.shape[:2]
     gh, gw = grid_size(h, w, net.input_size)
     scale = min(gh / h, gw / w)
     sh, sw = max(1, round(h * scale)), max(1, round(w * scale))
     y0, x0 = (gh - sh) // 2, (gw - sw) // 2
-    layers = [photo.astype(np.float32) / 255.0] + ([] if pose is None else list(pose))
-    canvas = np.zeros((gh, gw, 3 + (0 if pose is None else len(pose))), np.float32)
-    canvas[y0 : y0 + sh, x0 : x0 + sw] = cv2.resize(
-        np.dstack(layers), (sw, sh), interpolation=cv2.INTER_AREA
-    ).reshape(sh, sw, -1)
+    k = 0 if pose is None else len(pose)
+    canvas = np.zeros((gh, gw, 3 + k), np.float32)
+    canvas[y0 : y0 + sh, x0 : x0 + sw, :3] = (
+        cv2.resize(photo, (sw, sh), interpolation=cv2.INTER_AREA) / 255.0
+    )
+    for i in range(k):  # the maps may come at any size (the photo's aspect ratio)
+        canvas[y0 : y0 + sh, x0 : x0 + sw, 3 + i] = cv2.resize(
+            pose[i], (sw, sh), interpolation=cv2.INTER_AREA
+        )
     x = torch.from_numpy(canvas).permute(2, 0, 1)[None]
     # the photo and its mirror image in one batch, averaged: a person's left and right look
     # alike, and the average removes the parser's left/right bias (measured: docs/real_photos.md);
@@ -341,7 +347,8 @@ def segment_person(
     pose = person_pose(photo, labels, keep) if use_pose else None
     if pose is not None and net.pose_channels and pose.presence >= POSE_PRESENCE:
         # the pose-conditioned parser's second pass, with the maps of the person the first found
-        result = parsed(pose.maps(photo.shape[:2]))
+        scale = min(1.0, MAPS_SIDE / max(photo.shape[:2]))  # the parser reads them at ≤ 512 px
+        result = parsed(pose.maps((round(photo.shape[0] * scale), round(photo.shape[1] * scale))))
         labels = result.labels()
     exclude = pose_background(pose, labels, keep, cls)
 
