@@ -86,7 +86,7 @@ def test_fields_and_loss_decrease(dm):
 
 def test_pca_space(dm):
     module = make(dm, space="pca", loss=LOSS_PCA)
-    assert module.out_dim == module.pca.n_components == len(dm.indices["train"])
+    assert module.out_dim == module.pca.n_components == len(dm.indices["train"]) - 1  # centred rank
     batch = next(iter(dm.train_dataloader()))
     fields = module._fields(batch)
     assert fields["pred_coeffs"].shape == fields["target_coeffs"].shape == (4, module.out_dim)

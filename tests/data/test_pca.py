@@ -61,7 +61,8 @@ def test_streamed_blocks_equal_in_memory():
 
 def test_components_capped_at_training_samples():
     x = low_rank(n=10)
-    assert fit_pca(x, n_components=1000).n_components == 10
+    # N centred samples span N - 1 directions: the N-th axis would be noise
+    assert fit_pca(x, n_components=1000).n_components == 9
 
 
 def test_round_trip_on_the_tiny_training_split(tiny_dataset):
@@ -71,7 +72,7 @@ def test_round_trip_on_the_tiny_training_split(tiny_dataset):
     dm.setup("fit")
     norm, pca = dm.fit_targets(space="pca", n_components=1000)
     n_train = len(dm.indices["train"])
-    assert pca.n_components == n_train  # l = 1000 capped at the training samples
+    assert pca.n_components == n_train - 1  # l = 1000 capped at the centred samples' rank
     # the training set is reconstructed exactly (l >= rank of the centered training data)
     train = dm.datasets["train"]
     off = torch.from_numpy(np.concatenate(list(train.offsets_blocks())))
@@ -84,3 +85,14 @@ def test_round_trip_on_the_tiny_training_split(tiny_dataset):
     s = torch.linalg.svdvals(zs - zs.mean(0))
     err = float((small.decode(small.encode(z)) - z).double().square().sum(1).mean())
     assert err == pytest.approx(float((s[3:] ** 2).sum()) / len(z), rel=1e-2)
+
+
+def test_no_axes_past_the_data_rank():
+    """Three renders of one frame share its target: 3 × 50 rows, centred, span 49 directions,
+    not the 140 asked for (the rest would be noise directions of variance ~0)."""
+    rng = np.random.default_rng(0)
+    base = rng.normal(size=(50, 300)) * np.logspace(0, -3, 50)[:, None]
+    pca = fit_pca(np.concatenate([base] * 3), 140)
+    assert pca.n_components == 49 and pca.components.shape == (49, 300)  # centred: 50 - 1
+    assert pca.explained_variance.min() > 1e-8
+    assert np.allclose(pca.explained_variance_ratio.sum().item(), 1.0, atol=1e-4)

@@ -300,7 +300,8 @@ class GarmentDataModule(L.LightningDataModule):
         power_iters: int = 2,
     ) -> tuple[Normalizer, PCA | None]:
         """Fit the offset normalization and (``space="pca"``) the PCA basis of the *normalized*
-        offsets on the training split only. ``n_components`` is capped at the training samples."""
+        offsets on the training split only. ``n_components`` is capped at the rank of the training
+        targets (``fit_pca``: at most the distinct training meshes − 1)."""
         train = self._make("train")
         norm = Normalizer(self.num_vertices, std_mode).fit(train.offsets_blocks())
         if space == "full":
@@ -313,15 +314,11 @@ class GarmentDataModule(L.LightningDataModule):
             for block in train.offsets_blocks():
                 yield norm.normalize(torch.from_numpy(np.ascontiguousarray(block)))
 
-        l_eff = min(int(n_components), len(train))
-        if l_eff < n_components:
-            log.info(
-                "PCA: %d components requested, %d training samples: using %d",
-                n_components,
-                len(train),
-                l_eff,
-            )
         pca = fit_pca(
-            normalized_blocks, l_eff, oversample=oversample, power_iters=power_iters, seed=self.seed
+            normalized_blocks,
+            n_components,
+            oversample=oversample,
+            power_iters=power_iters,
+            seed=self.seed,
         )
         return norm, pca

@@ -14,11 +14,14 @@ training samples.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Iterable, Iterator
 
 import numpy as np
 import torch
 from torch import nn
+
+log = logging.getLogger(__name__)
 
 __all__ = ["PCA", "fit_pca"]
 
@@ -107,7 +110,7 @@ def fit_pca(
     Args:
         data: an ``(N, D)`` array-like (sliced in row blocks) or a zero-argument callable that
             returns a fresh iterable of ``(b, D)`` blocks each time (several passes are made).
-        n_components: l; capped at N (the training samples) and D.
+        n_components: l; capped at N (the training samples), D and the data's numerical rank.
         oversample, power_iters: accuracy knobs of the randomized range finder.
         seed: the Gaussian test matrix's seed (the fit is deterministic given the data).
         dtype: working precision; float64 unless N·D exceeds 5·10⁸ (then float32).
@@ -146,6 +149,19 @@ def fit_pca(
 
     b, total_ss = _range_projection(centered, dim, k, power_iters, gen, dtype)
     _, s, vt = torch.linalg.svd(b, full_matrices=False)
+    # no axis past the data's rank: several renders of one simulated frame share its target, so
+    # 3 × 573 training rows span only 573 directions, and the axes beyond them (variance ~1e-31,
+    # numerical noise) would be regressed by the network as pure noise (their coefficients are
+    # whitened by a variance of ~0: a PCA head's meshes then crumple, NCS 0.46 at three renders)
+    rank = int((s > s[0] * 1e3 * torch.finfo(dtype).eps).sum()) if len(s) else 0
+    if rank < n_components:
+        log.info(
+            "PCA: %d components requested, the data's rank is %d: using %d",
+            n_components,
+            rank,
+            rank,
+        )
+    n_components = max(1, min(n_components, rank))
     s, vt = s[:n_components], vt[:n_components]
     # a deterministic sign: the largest-magnitude loading of each axis is positive
     signs = torch.sign(vt.gather(1, vt.abs().argmax(1, keepdim=True))).squeeze(1)
