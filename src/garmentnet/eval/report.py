@@ -95,13 +95,20 @@ def _shown(rows: list[dict], garment: str) -> list[dict]:
     return [r for r in mine if not below_baselines(r)] or mine
 
 
+def _relative_error(r: dict) -> float:
+    """Test MSE over the row's input-blind MSE: what ranks rows of different representations
+    (a GfB row's raw MSE is measured around the frame's own body, so it is lower by design)."""
+    blind = float(r.get("baseline_mse") or "nan")
+    return float(r["mse_mean"]) / blind if blind > 0 else float(r["mse_mean"])
+
+
 def per_vertex_figure(rows: list[dict], garment: str, out: Path) -> Path | None:
-    """Best and worst row (lowest / highest test MSE) of one garment, one colour scale."""
+    """Best and worst row (lowest / highest MSE over the blind MSE) of one garment, one colour scale."""
     mine = _shown(rows, garment)
     if not mine:
         return None
-    best = min(mine, key=lambda r: r["mse_mean"])
-    worst = max(mine, key=lambda r: r["mse_mean"])
+    best = min(mine, key=_relative_error)
+    worst = max(mine, key=_relative_error)
     plt = _plt()
     picked = [(best, "best"), (worst, "worst")]
     errors = [_details(r)["per_vertex_mse"] for r, _ in picked]
@@ -129,8 +136,8 @@ def samples_figure(rows: list[dict], garment: str, out: Path, n: int = 3) -> Pat
     mine = [r for r in _shown(rows, garment) if "sample_pred" in _details(r)]
     if not mine:
         return None
-    best = min(mine, key=lambda r: r["mse_mean"])
-    worst = max(mine, key=lambda r: r["mse_mean"])
+    best = min(mine, key=_relative_error)
+    worst = max(mine, key=_relative_error)
     db, dw = _details(best), _details(worst)
     same = np.array_equal(db["sample_index"], dw["sample_index"])
     n = min(n, len(db["sample_pred"]))
