@@ -70,7 +70,10 @@ PERSON_MIN = 0.002  # skin + hair below 0.2 % of the photo: no person in it
 SECOND_PERSON = 0.25  # another person ≥ 25 % of the kept one's area: several people
 SKIN_SHARE = 0.03  # a region is a person when ≥ 3 % of it is skin or hair
 CUT_OFF = 0.08  # garment pixels on a side of the frame ≥ 8 % of the garment's extent there
-REFINE_SIDE = 224  # GrabCut refinement resolution (its cost grows faster than the pixels)
+# GrabCut refinement resolution (its cost grows faster than the pixels): on CCP's evaluation
+# photos 224 px gives mean IoU 0.805, 320 px 0.812, 448 px 0.816 (640 px: 0.811, a photo under
+# 0.6), at ~100 ms more a photo (docs/real_photos.md)
+REFINE_SIDE = 448
 PIECE_GAP = 0.02  # a garment piece within 2 % of the photo's diagonal of the largest belongs to it
 CONFIDENT = 0.5  # |margin| above which the parser's call is a sure seed for the refinement
 PERSON_SURE_BG = 0.3  # the pose model's person probability below which no garment can be
