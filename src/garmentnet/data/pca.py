@@ -156,10 +156,7 @@ def fit_pca(
     rank = int((s > s[0] * 1e3 * torch.finfo(dtype).eps).sum()) if len(s) else 0
     if rank < n_components:
         log.info(
-            "PCA: %d components requested, the data's rank is %d: using %d",
-            n_components,
-            rank,
-            rank,
+            "PCA: %d components requested, the data's rank is %d: using it", n_components, rank
         )
     n_components = max(1, min(n_components, rank))
     s, vt = s[:n_components], vt[:n_components]
