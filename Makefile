@@ -28,11 +28,16 @@ $(STAMP): pyproject.toml
 	$(PY) -m garmentnet.segment.pose --install
 	@touch $(STAMP)
 
+# two workers (the 2-core machine CI runs on), a test module per worker at a time so a module's
+# fixtures (trained checkpoints, predict runs) are made once; TEST_WORKERS=0 runs in one process
+TEST_WORKERS ?= 2
+PYTEST := $(PY) -m pytest -q $(if $(filter-out 0,$(TEST_WORKERS)),-n $(TEST_WORKERS) --dist loadscope)
+
 test: install
-	$(PY) -m pytest -q
+	$(PYTEST)
 
 test-fast: install
-	$(PY) -m pytest -q -m "not slow"
+	$(PYTEST) -m "not slow"
 
 lint: install
 	.venv/bin/ruff check src tests bench *.py

@@ -16,6 +16,21 @@ def shared_dir() -> Path:
     return Path(os.environ.get("GARMENTNET_SHARED", REPO.parent / "shared")).resolve()
 
 
+def pytest_configure(config) -> None:
+    """Under pytest-xdist (``make test`` runs ``-n 2``) the workers share the cores: each gets
+    its share of threads, and so do the train.py / predict.py subprocesses it starts (through
+    the environment). Oversubscribed torch threads spin against each other and run slower than
+    one thread each."""
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "0") or 0)
+    if workers > 1:
+        threads = str(max(1, (os.cpu_count() or 1) // workers))
+        for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+            os.environ.setdefault(var, threads)
+        import torch
+
+        torch.set_num_threads(int(threads))
+
+
 @pytest.fixture(scope="session", autouse=True)
 def onnx_cache(tmp_path_factory) -> Path:
     """A fresh ONNX export cache per session (inherited by predict.py subprocesses), so no test
@@ -46,6 +61,23 @@ def compose_generate(overrides: list[str]):
         return compose("generate", overrides=overrides)
 
 
+def once_per_run(tmp_path_factory, name: str, make) -> Path:
+    """``make(folder)`` -> a path, run once per test run: under pytest-xdist the first worker
+    to ask makes it in the run's shared base folder (under a file lock) and the others wait and
+    reuse it, so a two-minute generation is not repeated on every worker."""
+    if "PYTEST_XDIST_WORKER" not in os.environ:
+        return make(tmp_path_factory.mktemp(name))
+    from filelock import FileLock
+
+    root = tmp_path_factory.getbasetemp().parent / name
+    with FileLock(f"{root}.lock"):
+        done = root / ".made"
+        if not done.is_file():
+            root.mkdir(exist_ok=True)
+            done.write_text(str(make(root)))
+        return Path(done.read_text())
+
+
 def _tiny(tmp_path_factory, garment: str) -> Path:
     env = os.environ.get(f"GARMENTNET_TEST_{garment.upper()}_DATASET") or (
         os.environ.get("GARMENTNET_TEST_DATASET") if garment == "tshirt" else None
@@ -54,9 +86,11 @@ def _tiny(tmp_path_factory, garment: str) -> Path:
         return Path(env)
     from garmentnet.tasks.generate import generate
 
-    out = tmp_path_factory.mktemp(f"tiny_{garment}") / "dataset"
-    cfg = compose_generate([f"garment={garment}", "size=tiny", f"out_dir={out}", "progress=false"])
-    return generate(cfg)
+    def make(folder: Path) -> Path:
+        overrides = [f"garment={garment}", "size=tiny", f"out_dir={folder / 'dataset'}"]
+        return generate(compose_generate([*overrides, "progress=false"]))
+
+    return once_per_run(tmp_path_factory, f"tiny_{garment}", make)
 
 
 @pytest.fixture(scope="session")
