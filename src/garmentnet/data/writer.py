@@ -89,24 +89,33 @@ class DatasetWriter:
         (self.root / SHARDS).mkdir(parents=True, exist_ok=True)
         self._write_template()
 
-    def _check_compatible(self) -> None:
-        """Refuse a directory that holds another dataset (other garment, topology or version)."""
-        if not self.root.exists():
+    @staticmethod
+    def check_out_dir(root: str | os.PathLike, garment: str) -> None:
+        """Refuse a ``root`` that is not a directory or whose manifest is of another garment or
+        format version. Cheap (no template needed): ``generate`` calls it before it builds
+        bodies and simulates the template, so a wrong ``out_dir`` fails in seconds."""
+        root = Path(root)
+        if not root.exists():
             return
-        if not self.root.is_dir():
-            raise DatasetError(f"{self.root}: exists and is not a directory")
-        manifest_path = self.root / MANIFEST
-        template_path = self.root / TEMPLATE
-        if manifest_path.is_file():
-            manifest = json.loads(manifest_path.read_text())
+        if not root.is_dir():
+            raise DatasetError(f"{root}: exists and is not a directory")
+        if (root / MANIFEST).is_file():
+            manifest = json.loads((root / MANIFEST).read_text())
             if (
                 manifest.get("format_version") != FORMAT_VERSION
-                or manifest.get("garment") != self.garment
+                or manifest.get("garment") != garment
             ):
                 raise DatasetError(
-                    f"{self.root}: holds another dataset (garment {manifest.get('garment')!r}, "
+                    f"{root}: holds another dataset (garment {manifest.get('garment')!r}, "
                     f"format {manifest.get('format_version')!r}); choose another out_dir"
                 )
+
+    def _check_compatible(self) -> None:
+        """Refuse a directory that holds another dataset (other garment, topology or version)."""
+        self.check_out_dir(self.root, self.garment)
+        if not self.root.exists():
+            return
+        template_path = self.root / TEMPLATE
         if template_path.is_file():
             old = load_template(template_path)
             if faces_hash(old["faces"]) != faces_hash(self.template["faces"]):

@@ -47,6 +47,7 @@ def generate(cfg: DictConfig) -> Path:
     from garmentnet.synth.pipeline import Generator
 
     out_dir = Path(cfg.out_dir).expanduser()
+    DatasetWriter.check_out_dir(out_dir, cfg.garment.name)  # before the bodies and the settle
     started = time.perf_counter()
     options = OmegaConf.to_container(generator_config(cfg), resolve=True)
     gen = Generator(GeneratorOptions.from_mapping(options))
