@@ -7,7 +7,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from garmentnet.errors import GarmentnetError
+from garmentnet.errors import GarmentnetError, UserError
 
 USER_ERRORS = (GarmentnetError, FileNotFoundError)
 
@@ -94,3 +94,24 @@ def _first_sweep_value(override, conf_dir) -> str | None:
 def _die(message: str) -> None:
     print(f"error: {message}", file=sys.stderr)
     sys.exit(1)
+
+
+def torch_device(name: str, threads=None) -> str:
+    """``auto`` (CUDA where there is one), ``cpu`` or ``cuda[:N]`` -> the device name; a
+    ``UserError`` for another name or a CUDA device this machine lacks. ``threads``: PyTorch's
+    CPU thread count (None keeps its default)."""
+    import torch
+
+    if threads is not None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise UserError(
+                f"threads={threads!r}: a positive integer, or null for PyTorch's default"
+            )
+        torch.set_num_threads(threads)
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise UserError(f"device={name}: no CUDA device available")
+    if name != "cpu" and not name.startswith("cuda"):
+        raise UserError(f"device={name}: choose auto, cpu or cuda")
+    return name

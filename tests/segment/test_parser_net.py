@@ -6,13 +6,15 @@ import pytest
 import torch
 
 from garmentnet.segment.ccp import PARSER_CLASSES
-from garmentnet.segment.parser_net import INPUT_SIZE, HumanParser
+from garmentnet.segment.parser_net import INPUT_SIZE, WIDTHS, HumanParser
 
 
-@pytest.mark.parametrize("size", [INPUT_SIZE, (64, 96)])
-def test_forward_backward_every_parameter(size):
+@pytest.mark.parametrize(
+    "size, widths", [(INPUT_SIZE, WIDTHS), ((64, 96), WIDTHS), ((64, 96), (24, 32, 48, 80, 128))]
+)
+def test_forward_backward_every_parameter(size, widths):
     torch.manual_seed(0)
-    net = HumanParser()
+    net = HumanParser(widths=widths)
     logits = net(torch.rand(2, 3, *size))
     assert logits.shape == (2, len(PARSER_CLASSES), *size)
     assert torch.isfinite(logits).all()
@@ -31,6 +33,8 @@ def test_small_enough_to_ship():
 def test_bad_shape():
     with pytest.raises(ValueError, match=r"\(B, 3, H, W\)"):
         HumanParser()(torch.rand(3, 64, 64))
+    with pytest.raises(ValueError, match="five stage widths"):
+        HumanParser(widths=(16, 24, 40))
 
 
 def test_pose_channels_forward_backward_and_shape_check():

@@ -22,9 +22,11 @@ from torch.nn import functional as F
 
 from garmentnet.segment.ccp import PARSER_CLASSES
 
-__all__ = ["HumanParser", "INPUT_SIZE"]
+__all__ = ["HumanParser", "INPUT_SIZE", "WIDTHS"]
 
 INPUT_SIZE = (256, 160)  # (H, W): CCP's 2:3 portrait photos; both sides divisible by 32
+# the five stages' channels of the shipped parser (0.32 M parameters: float16 weights < 1 MB)
+WIDTHS = (16, 24, 40, 64, 96)
 
 
 def conv_bn(cin: int, cout: int, k: int = 3, stride: int = 1, groups: int = 1) -> nn.Sequential:
@@ -64,13 +66,15 @@ class HumanParser(nn.Module):
 
     def __init__(
         self,
-        widths=(16, 24, 40, 64, 96),
+        widths=WIDTHS,
         classes: int = len(PARSER_CLASSES),
         pose_channels: int = 0,
     ):
         super().__init__()
+        if len(widths) != 5:
+            raise ValueError(f"widths: expected five stage widths, got {tuple(widths)}")
         w1, w2, w3, w4, w5 = widths
-        self.pose_channels = pose_channels
+        self.widths, self.pose_channels = tuple(int(w) for w in widths), pose_channels
         self.stem = conv_bn(3 + pose_channels, w1, stride=2)  # /2
         self.enc2 = nn.Sequential(InvertedResidual(w1, w2, 2), InvertedResidual(w2, w2))  # /4
         self.enc3 = nn.Sequential(InvertedResidual(w2, w3, 2), InvertedResidual(w3, w3))  # /8
@@ -86,6 +90,16 @@ class HumanParser(nn.Module):
         self.head = nn.Sequential(conv_bn(48, 32), nn.Conv2d(32, classes, 1))
         self.register_buffer("mean", torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1))
         self.register_buffer("std", torch.tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1))
+
+    @classmethod
+    def from_payload(cls, payload: dict) -> HumanParser:
+        """The parser a saved payload (``parser_train.save_parser``) describes, with its
+        weights in float32; payloads written before ``widths`` was stored are the shipped size."""
+        net = cls(
+            widths=payload.get("widths", WIDTHS), pose_channels=int(payload.get("pose_channels", 0))
+        )
+        net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
+        return net
 
     def widen_stem(self, pose_channels: int) -> None:
         """Add ``pose_channels`` input channels whose stem weights are zero, so a trained

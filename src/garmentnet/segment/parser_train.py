@@ -1,6 +1,7 @@
 """Train the human parser (``parser_net.HumanParser``) on CCP's labelled photos.
 
     python -m garmentnet.segment.parser_train --ccp CCP_DIR [--out parser.pt] [--epochs 40]
+        [--renders DATASET:COUNT] [--device auto|cpu|cuda] [--widths 16,24,40,64,96]
 
 CCP_DIR is a Clothing Co-Parsing folder (``photos/``, ``annotations/pixel-level/``). The 48
 photos of the evaluation subset (``ccp_eval.tsv``) are held out; 40 more are the validation set
@@ -34,7 +35,7 @@ from garmentnet.segment.ccp import (
     read_labels,
     read_photo,
 )
-from garmentnet.segment.parser_net import INPUT_SIZE, HumanParser
+from garmentnet.segment.parser_net import INPUT_SIZE, WIDTHS, HumanParser
 
 __all__ = ["load_split", "train_parser", "class_iou"]
 
@@ -128,11 +129,12 @@ def class_iou(pred: torch.Tensor, labels: torch.Tensor, classes: int) -> np.ndar
 def predict_batches(net, images: torch.Tensor, batch: int = 32) -> torch.Tensor:
     """(N, 3 [+ K], H, W) -> (N, *INPUT_SIZE) class ids; channels past 3 are the pose maps."""
     net.eval()
+    dev = next(net.parameters()).device
     out = []
     for i in range(0, len(images), batch):
-        x = F.interpolate(images[i : i + batch], size=INPUT_SIZE, mode="bilinear")
+        x = F.interpolate(images[i : i + batch].to(dev), size=INPUT_SIZE, mode="bilinear")
         pose = x[:, 3:] if x.shape[1] > 3 else None
-        out.append(net(x[:, :3], pose).argmax(1))
+        out.append(net(x[:, :3], pose).argmax(1).cpu())
     return torch.cat(out)
 
 
@@ -140,6 +142,7 @@ def train_parser(
     root, out, *, epochs: int = 40, batch: int = 16, lr: float = 3e-3, val_count: int = 40,
     seed: int = 0, threads: int | None = None, init: str | None = None,
     renders: tuple[tuple[str, int], ...] = (), pose: bool = False, cache: str | None = None,
+    device: str = "auto", widths: tuple[int, ...] | None = None,
 ) -> dict:  # fmt: skip
     """Train on CCP minus the evaluation subset; write the best epoch's weights to ``out``.
     ``init``: start from these parser weights (a second, warm-restarted schedule).
@@ -147,12 +150,16 @@ def train_parser(
     dataset's samples (``segment.synthetic``) join the training photos. ``pose``: the parser
     also reads the pose model's maps (:func:`pose_inputs`); from an RGB ``init``, its stem gets
     zero weights for them (``HumanParser.widen_stem``). ``cache``: a folder that keeps the
-    training arrays (renders and pose maps take minutes) for the next run with the same data."""
+    training arrays (renders and pose maps take minutes) for the next run with the same data.
+    ``device``: ``auto`` trains on CUDA where there is one (the augmentation stays on the CPU,
+    drawn from one generator, so a run's batches do not depend on the device); ``widths``: the
+    five stages' channels (default the shipped parser's; what ships must stay under 1 MB)."""
     from tqdm import tqdm
 
+    from garmentnet.cli import torch_device
+
     torch.manual_seed(seed)
-    if threads:
-        torch.set_num_threads(threads)
+    dev = torch_device(device, threads)
     train_ids, val_ids = split_ids(root, seed=seed, val_count=val_count)
     arrays = training_arrays(root, train_ids, val_ids, renders=renders, seed=seed, pose=pose,
                              cache=cache)  # fmt: skip
@@ -163,12 +170,14 @@ def train_parser(
         val_x = torch.cat([val_x, torch.from_numpy(arrays["val_pose"]) / 255.0], 1)
     val_y = F.interpolate(val_y[:, None].float(), size=INPUT_SIZE, mode="nearest")[:, 0].long()
 
-    net = init_parser(init, pose_channels=train_pose.shape[1] if pose else 0)
+    net = init_parser(init, pose_channels=train_pose.shape[1] if pose else 0, widths=widths)
+    net = net.to(dev)
     n_train = len(train_x)
     steps = epochs * (n_train // batch)
     opt = torch.optim.AdamW(net.parameters(), lr=lr, weight_decay=1e-4)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=lr, total_steps=steps, pct_start=0.1)
-    weight = torch.tensor([1.0, 2.0, 2.0, 1.5, 1.0, 1.0, 1.0])  # the garments and what borders them
+    # the garments and what borders them
+    weight = torch.tensor([1.0, 2.0, 2.0, 1.5, 1.0, 1.0, 1.0], device=dev)
     gen = torch.Generator().manual_seed(seed)
     history, best = [], -1.0
     t0 = time.perf_counter()
@@ -181,6 +190,7 @@ def train_parser(
             idx = order[k * batch : (k + 1) * batch]
             maps = None if train_pose is None else train_pose[idx].float() / 255.0
             x, y = augment(train_x[idx], train_y[idx], gen, maps)
+            x, y = x.to(dev, non_blocking=True), y.to(dev, non_blocking=True)
             loss = F.cross_entropy(net(x[:, :3], x[:, 3:] if pose else None), y, weight=weight)
             opt.zero_grad(set_to_none=True)
             loss.backward()
@@ -199,7 +209,8 @@ def train_parser(
             best = garment
             save_parser(net, out, meta={"epoch": epoch + 1, "val_garment_iou": garment})
     log = {"train": len(train_ids), "renders": [list(r) for r in renders], "val": len(val_ids), "epochs": epochs, "batch": batch,
-           "lr": lr, "init": init, "pose": pose, "best_val_garment_iou": best, "history": history}  # fmt: skip
+           "lr": lr, "init": init, "pose": pose, "widths": list(net.widths), "device": dev,
+           "best_val_garment_iou": best, "history": history}  # fmt: skip
     atomic_write_json(Path(out).with_suffix(".json"), log)
     return log
 
@@ -249,13 +260,17 @@ def training_arrays(
     return out
 
 
-def init_parser(init: str | None, pose_channels: int = 0) -> HumanParser:
-    """A new parser, or ``init``'s weights (an RGB parser widened to ``pose_channels``)."""
+def init_parser(
+    init: str | None, pose_channels: int = 0, widths: tuple[int, ...] | None = None
+) -> HumanParser:
+    """A new parser of ``widths`` (default: the shipped size), or ``init``'s weights (an RGB
+    parser widened to ``pose_channels``; its own widths)."""
     if not init:
-        return HumanParser(pose_channels=pose_channels)
+        return HumanParser(widths=widths or WIDTHS, pose_channels=pose_channels)
     payload = torch.load(init, map_location="cpu", weights_only=True)
-    net = HumanParser(pose_channels=int(payload.get("pose_channels", 0)))
-    net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
+    net = HumanParser.from_payload(payload)
+    if widths and tuple(widths) != net.widths:
+        raise ValueError(f"{init}: a parser of widths {net.widths}, not {tuple(widths)}")
     if pose_channels and not net.pose_channels:
         net.widen_stem(pose_channels)
     if net.pose_channels != pose_channels:
@@ -266,9 +281,11 @@ def init_parser(init: str | None, pose_channels: int = 0) -> HumanParser:
 
 
 def save_parser(net: HumanParser, out, meta: dict) -> None:
-    state = {k: v.half() if v.is_floating_point() else v for k, v in net.state_dict().items()}
+    state = {
+        k: (v.half() if v.is_floating_point() else v).cpu() for k, v in net.state_dict().items()
+    }
     payload = {"state_dict": state, "classes": list(PARSER_CLASSES), "input_size": list(INPUT_SIZE),
-               "pose_channels": net.pose_channels, "meta": meta}  # fmt: skip
+               "widths": list(net.widths), "pose_channels": net.pose_channels, "meta": meta}  # fmt: skip
     with atomic_path(out) as tmp:
         torch.save(payload, tmp)
 
@@ -283,6 +300,11 @@ def main(argv=None) -> None:
     ap.add_argument("--batch", type=int, default=16)
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--device", default="auto", help="auto (CUDA where there is one), cpu, cuda")
+    ap.add_argument(
+        "--widths", default=None, metavar="W1,W2,W3,W4,W5",
+        help="the five stages' channels (default the shipped parser's, 16,24,40,64,96)",
+    )  # fmt: skip
     ap.add_argument("--init", default=None, help="parser weights to start from")
     ap.add_argument("--pose", action="store_true", help="also read the pose model's maps")
     ap.add_argument("--cache", default=None, help="keep the training arrays in this folder")
@@ -295,6 +317,7 @@ def main(argv=None) -> None:
     )
     a = ap.parse_args(argv)
     renders = tuple((r.rsplit(":", 1)[0], int(r.rsplit(":", 1)[1])) for r in a.renders)
+    widths = tuple(int(w) for w in a.widths.split(",")) if a.widths else None
     run = one_line_errors(train_parser)
     run(
         a.ccp,
@@ -307,6 +330,8 @@ def main(argv=None) -> None:
         renders=renders,
         pose=a.pose,
         cache=a.cache,
+        device=a.device,
+        widths=widths,
     )
 
 

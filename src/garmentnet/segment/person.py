@@ -96,8 +96,7 @@ def load_parser(path: str | Path = WEIGHTS) -> HumanParser:
         raise SegmentationError(
             f"{path}: parser weights for other classes {payload.get('classes')}"
         )
-    net = HumanParser(pose_channels=int(payload.get("pose_channels", 0)))
-    net.load_state_dict({k: v.float() for k, v in payload["state_dict"].items()})
+    net = HumanParser.from_payload(payload)
     net.input_size = tuple(payload["input_size"])
     return net.eval()
 

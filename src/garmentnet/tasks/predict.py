@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from garmentnet.cli import torch_device
 from garmentnet.data.representation import BODY_REPRESENTATIONS
 from garmentnet.errors import UserError
 from garmentnet.tasks.predict_outputs import (
@@ -100,24 +101,6 @@ def _out_dir(cfg: DictConfig) -> Path:
     if not HydraConfig.initialized():
         raise UserError("out_dir=DIR is required outside of predict.py")
     return Path(HydraConfig.get().runtime.output_dir)
-
-
-def _device(name: str, threads) -> str:
-    import torch
-
-    if threads is not None:
-        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
-            raise UserError(
-                f"threads={threads!r}: a positive integer, or null for PyTorch's default"
-            )
-        torch.set_num_threads(threads)
-    if name == "auto":
-        return "cuda" if torch.cuda.is_available() else "cpu"
-    if name.startswith("cuda") and not torch.cuda.is_available():
-        raise UserError(f"device={name}: no CUDA device available")
-    if name != "cpu" and not name.startswith("cuda"):
-        raise UserError(f"device={name}: choose auto, cpu or cuda")
-    return name
 
 
 def _preload_writers() -> None:
@@ -313,7 +296,7 @@ def _predict(cfg: DictConfig) -> dict:
     guidance = [_user_guidance(cfg, v, p) for v, p in zip(views, photos, strict=False)]
     predictor = Predictor.load(
         Path(str(cfg.ckpt)).expanduser(), garment=cfg.garment.name if cfg.get("garment") else None,
-        device=_device(str(cfg.device), cfg.get("threads")),
+        device=torch_device(str(cfg.device), cfg.get("threads")),
         runtime=str(cfg.get("runtime", "auto")), threads=cfg.get("threads"),
     )  # fmt: skip
     _preload_writers()
