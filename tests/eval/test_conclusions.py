@@ -111,3 +111,34 @@ def test_without_paper_numbers_a_small_difference_stays_inconclusive():
     a, b = paper_row("c", 0.801, "mse+normals") | {"head": "lowrank"}, paper_row("m", 0.8, "mse")
     res = compare(a, b, "ncs")
     assert res["paper"] is None and res["verdict"] == "inconclusive"
+
+
+def test_sequences_to_resolve_is_the_power_estimate():
+    from garmentnet.eval.conclusions import sequences_to_resolve
+
+    # issue 12's two-view comparison: 26 mm² better, clustered SE 55 over 37 sequences, the
+    # paper's gain 28 mm²: a verdict needs SE under max(26, 2) / 2 = 13 -> 37 · (55/13)² ≈ 663
+    assert sequences_to_resolve(26.0, 55.0, 37, 28.0) == math.ceil(37 * (55 / 13) ** 2)
+    # no paper gain: the difference alone decides; worse than expected: the same rule
+    assert sequences_to_resolve(-10.0, 10.0, 20, None) == 80
+    # the paper's gain far from ours rules it out sooner than our difference decides
+    assert sequences_to_resolve(2.0, 10.0, 20, 30.0) == math.ceil(20 * (10 / 14) ** 2)
+    assert sequences_to_resolve(0.0, 10.0, 20, None) is None  # an exact tie: never
+    assert sequences_to_resolve(5.0, 10.0, 1, None) is None  # no clusters
+
+
+def test_an_inconclusive_paired_comparison_says_what_would_resolve_it():
+    import numpy as np
+
+    rng = np.random.default_rng(1)
+    diffs = rng.normal(3.0, 40.0, 40)  # a gain of ~3 mm² in noise of 40 over 10 sequences
+    a_s = [{"index": i, "sequence": i // 4, "mse_mm2": 1000.0 - d, "ncs": 0.5}
+           for i, d in enumerate(diffs)]  # fmt: skip
+    b_s = [{"index": i, "sequence": i // 4, "mse_mm2": 1000.0, "ncs": 0.5} for i in range(40)]
+    a, b = row("a", 1000.0 - diffs.mean()), row("b", 1000.0)
+    res = compare(a, b, "mse", (a_s, b_s))
+    assert res["verdict"] == "inconclusive" and res["clusters"] == 10
+    assert res["sequences_to_resolve"] > 10
+    assert compare(a, b, "mse")["sequences_to_resolve"] is None  # unpaired: no cluster count
+    strong = compare(row("a", 900.0), row("b", 1000.0), "mse")
+    assert strong["verdict"] == "holds" and strong["sequences_to_resolve"] is None

@@ -14,7 +14,10 @@ Without per-sample values it falls back to the unpaired ``sqrt(std_a²/n_a + std
   NCS) lies more than two standard errors beyond it (``paper_ruled_out``). A claim whose effect
   is measured to be smaller than the paper's, and too small to tell from zero, does not hold here;
 - ``inconclusive``: otherwise (the interval holds both zero and the paper's gain, or the paper
-  has no such gain to test).
+  has no such gain to test). ``sequences_to_resolve`` then says how many test sequences would
+  give a verdict if the difference and its per-sequence spread stayed as measured (the clustered
+  standard error falls as one over the square root of the sequence count): a power estimate that
+  tells a test set that is too small from an effect that is not there.
 
 A conclusion's verdict is ``holds`` / ``does not hold`` / ``inconclusive`` when all its
 comparisons agree, ``mixed`` when some hold and some do not, else ``holds in part`` or
@@ -29,7 +32,14 @@ from dataclasses import dataclass
 
 from garmentnet.eval.tables import PAPER_NUMBERS, row_label
 
-__all__ = ["CONCLUSIONS", "Comparison", "Conclusion", "check_all", "compare"]
+__all__ = [
+    "CONCLUSIONS",
+    "Comparison",
+    "Conclusion",
+    "check_all",
+    "compare",
+    "sequences_to_resolve",
+]
 
 
 @dataclass(frozen=True)
@@ -151,6 +161,19 @@ def paper_gain(paper: tuple[float, float] | None, b_mean: float, metric: str) ->
     return gain if gain > 0 else None
 
 
+def sequences_to_resolve(
+    gain: float, se: float, clusters: int, expected: float | None
+) -> int | None:
+    """Test sequences at which an inconclusive paired comparison would get a verdict, if its
+    ``gain`` and per-sequence spread stayed as measured: the rule above gives one once the
+    standard error is under ``max(|gain|, expected − gain) / 2``. None without clusters or when
+    nothing short of an exact tie would do."""
+    threshold = max(abs(gain), (expected - gain) if expected is not None else 0.0) / 2
+    if clusters < 2 or se <= 0 or threshold <= 0:
+        return None
+    return math.ceil(clusters * (se / threshold) ** 2)
+
+
 def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = None) -> dict:
     """``a`` expected better than ``b`` on ``metric``: the numbers and the verdict.
     ``samples``: both rows' per-sample dicts (index, sequence, mse_mm2, ncs) for the paired test."""
@@ -176,6 +199,9 @@ def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = N
         verdict = "does not hold"
     else:
         verdict = "inconclusive"
+    needed = None
+    if verdict == "inconclusive" and paired is not None:
+        needed = sequences_to_resolve(gain, se, clusters, expected)
     return {
         "paper": paper,
         "paper_gain": expected,
@@ -189,6 +215,7 @@ def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = N
         "clusters": clusters,
         "z": gain / se if se > 0 else float("inf") * (1 if gain > 0 else -1 if gain < 0 else 0),
         "verdict": verdict,
+        "sequences_to_resolve": needed,
         "a_mse": a["mse_mean"],
         "b_mse": b["mse_mean"],
     }
@@ -244,6 +271,7 @@ def check_all(rows: list[dict], samples: list[dict] | None = None) -> dict:
                     "verdict": res["verdict"],
                     "paper_gain": res["paper_gain"],
                     "paper_ruled_out": res["paper_ruled_out"],
+                    "sequences_to_resolve": res["sequences_to_resolve"],
                     "a_mse": res["a_mse"],
                     "b_mse": res["b_mse"],
                 }

@@ -35,6 +35,9 @@ def _comparison_line(res: dict) -> str:
     )
     if c.metric == "ncs":
         line += f"; MSE {res['a_mse']:.0f} vs {res['b_mse']:.0f} mm² ({res['a_mse'] / res['b_mse'] - 1:+.0%})"
+    if res.get("sequences_to_resolve"):
+        line += (f"; at this difference and spread about {res['sequences_to_resolve']} test "
+                 f"sequences would resolve it ({res['clusters']} here)")  # fmt: skip
     return line
 
 
