@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
-from garmentnet.eval.conclusions import CONCLUSIONS, check_all, compare
+from garmentnet.eval.conclusions import (
+    CONCLUSIONS,
+    check_all,
+    compare,
+    paired_standard_error,
+    sequences_to_resolve,
+)
 
 
 def row(experiment, mse, ncs=0.8, std=100.0, n=100, garment="tshirt"):
@@ -51,8 +58,6 @@ def test_check_all_combines_and_skips_missing_rows():
 
 
 def test_paired_standard_error_is_clustered_by_sequence():
-    from garmentnet.eval.conclusions import paired_standard_error
-
     # differences a - b: sequence 1 -> [1, 1], sequence 2 -> [3, 3]; mean 2, cluster residual
     # sums -2 and +2: CR1 = sqrt(2/1 * (4 + 4) / 4²) = 1
     a = [{"index": i, "sequence": s, "mse_mm2": 10.0 + d, "ncs": 0.5}
@@ -69,8 +74,6 @@ def test_paired_standard_error_is_clustered_by_sequence():
 def test_paired_comparison_sees_a_small_consistent_gain():
     # a is better than b by exactly 5 mm² on every sample, while the samples spread over ±1000:
     # unpaired, that is noise; paired, it is a certain gain
-    import numpy as np
-
     rng = np.random.default_rng(0)
     base = rng.normal(2000.0, 1000.0, 60)
     a_s = [
@@ -114,8 +117,6 @@ def test_without_paper_numbers_a_small_difference_stays_inconclusive():
 
 
 def test_sequences_to_resolve_is_the_power_estimate():
-    from garmentnet.eval.conclusions import sequences_to_resolve
-
     # issue 12's two-view comparison: 26 mm² better, clustered SE 55 over 37 sequences, the
     # paper's gain 28 mm²: a verdict needs SE under max(26, 2) / 2 = 13 -> 37 · (55/13)² ≈ 663
     assert sequences_to_resolve(26.0, 55.0, 37, 28.0) == math.ceil(37 * (55 / 13) ** 2)
@@ -128,8 +129,6 @@ def test_sequences_to_resolve_is_the_power_estimate():
 
 
 def test_an_inconclusive_paired_comparison_says_what_would_resolve_it():
-    import numpy as np
-
     rng = np.random.default_rng(1)
     diffs = rng.normal(3.0, 40.0, 40)  # a gain of ~3 mm² in noise of 40 over 10 sequences
     a_s = [{"index": i, "sequence": i // 4, "mse_mm2": 1000.0 - d, "ncs": 0.5}
