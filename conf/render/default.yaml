@@ -1,7 +1,7 @@
 # Mitsuba 3: cuda_ad_rgb on a GPU, llvm_ad_rgb with a usable libLLVM, else scalar_rgb
 variant: null
 resolution: 128       # rendered square, then cropped around the garment (5 px) and resized to 64
-spp: 16
+spp: 8                # the shaded pass (the masks take 4: render/mitsuba.py MASK_SPP)
 draws: 1              # renders per simulated frame (camera, sun, colour drawn anew); a random
                       # split keeps a frame's renders on one side
 yaw_deg: 30           # front/back cameras on the pelvis normal, +-yaw and +-pitch

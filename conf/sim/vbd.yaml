@@ -20,4 +20,8 @@ contact:              # cloth-body contact (ClothParams fields; see synth/cloth/
 morph_frames: 8       # reference body -> this sequence's body, at rest
 lead_in_frames: 8     # rest pose -> the motion's first frame
 settle_frames: 2      # hold the first frame before recording
-max_inside_fraction: 0.01
+max_inside_fraction: 0.01   # a recorded frame with more of the garment inside the body is rejected
+# before that check, a frame of the carried template at most this much inside the body (and no
+# vertex deeper) is pushed out by the paper's Algorithm 1 (synth/cloth/proxy.py: keep_outside)
+push_out_fraction: 0.15
+push_out_depth: 0.04        # m

@@ -90,10 +90,13 @@ def test_shallow_penetration_is_pushed_out_and_deep_left_to_be_rejected():
     dent = shallow[:, 2] > 0.2  # a cap of the cloth sunk 5 mm into the ball
     shallow[dent] *= 0.19 / 0.21
     deep = cv * (0.19 / 0.21)  # the whole cloth inside
-    frames = np.stack([shallow, deep])
-    bodies = np.stack([bv, bv])
-    assert 0 < inside_body(shallow, bv, bf).mean() < 0.04
-    changed = keep_outside(frames, cf, bodies, bf, max_inside_fraction=0.01)
+    sunk = cv.copy()
+    sunk[dent] *= 0.12 / 0.21  # the same cap 7 cm deep
+    frames = np.stack([shallow, deep, sunk])
+    bodies = np.stack([bv, bv, bv])
+    assert 0 < inside_body(shallow, bv, bf).mean() < 0.15
+    changed = keep_outside(frames, cf, bodies, bf, max_fraction=0.15, max_depth=0.04)
     assert changed == 1
     assert inside_body(frames[0], bv, bf).mean() == 0
-    np.testing.assert_array_equal(frames[1], deep)  # left as simulated
+    np.testing.assert_array_equal(frames[1], deep)  # left as simulated: too much inside
+    np.testing.assert_array_equal(frames[2], sunk)  # and too deep

@@ -85,6 +85,8 @@ class SimOptions:
     lead_in_frames: int = 8
     settle_frames: int = 2
     max_inside_fraction: float = 0.01
+    push_out_fraction: float = 0.15  # a proxy frame at most this much inside is pushed out
+    push_out_depth: float = 0.04  # m, and no vertex deeper than this
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ from garmentnet.synth.render.draws import sample_light
 
 log = logging.getLogger(__name__)
 MIN_MASK_FRACTION = 0.02  # of the rendered frame: below this the garment is out of view
+SKY_STREAM = 104729  # the seed stream of a body's sky turbidity, apart from the sequences' own
 
 
 @dataclass(frozen=True)
@@ -221,6 +222,7 @@ class Generator:
             solver=sim.solver,
             device=sim.device,
             max_inside_fraction=sim.max_inside_fraction,
+            push_out=(sim.push_out_fraction, sim.push_out_depth),
             params=self.cloth,
             start=start,
             proxy=self.proxy,
@@ -292,9 +294,11 @@ class Generator:
         rejected: dict[str, int] = {}
         samples = []
         body_faces = self.bodies[plan.body_id].faces
-        # one sky per sequence, the sun drawn per render: Mitsuba's sunsky emitter recomputes its
-        # sky for every new turbidity (2.5-3 s on the 2-core CPU, against ~0.6 s for a render)
-        turbidity = float(sample_light(rng)[3])
+        # one sky per body, the sun drawn per render: Mitsuba's sunsky emitter recomputes its sky
+        # for every new turbidity (2.5-3 s on the 2-core CPU, against ~0.6 s for a render), and a
+        # job plays its bodies' sequences one body after the other (tasks.generate._my_plans)
+        sky_rng = np.random.default_rng([int(self.cfg.seed), plan.body_id, SKY_STREAM])
+        turbidity = float(sample_light(sky_rng)[3])
         t_render = 0.0
         for i in range(record_from, len(frames)):
             t = i - record_from

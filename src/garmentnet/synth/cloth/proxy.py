@@ -115,24 +115,28 @@ def make_proxy(vertices: np.ndarray, faces: np.ndarray, target_vertices: int) ->
     )
 
 
-def keep_outside(verts, faces, body_frames, body_faces, max_inside_fraction: float) -> int:
+def keep_outside(verts, faces, body_frames, body_faces, max_fraction=0.15, max_depth=0.04) -> int:
     """Push the carried template's penetrating vertices out of the body, in place, on frames
-    where at most 4x ``max_inside_fraction`` of them are inside; returns how many frames it
-    changed.
+    where at most ``max_fraction`` of them are inside and none deeper than ``max_depth`` metres;
+    returns how many frames it changed.
 
     Contact holds the proxy's particles off the skin, but they sit ~3 cm apart, and where an arm
-    presses the cloth to the torso (a dribble, crossed arms) a coarse triangle is folded through
-    the skin. The paper's own interpenetration removal (Algorithm 1,
+    presses the cloth to the torso (a dribble, crossed arms) or the body folds on it (bending
+    over, a knee raised into the hem) a coarse triangle is folded through the skin. The paper's
+    own interpenetration removal (Algorithm 1,
     :func:`garmentnet.geometry.interpenetration.resolve`: penetrating vertices moved 2 mm
     outside, the push spread smoothly over their neighbours) puts those vertices back on the
-    surface; a frame deeper inside than that stays as simulated, and is rejected.
+    surface. Measured on 288 recorded CMU frames (docs/generator.md): every frame was at most
+    15 % inside and at most 3.5 cm deep, and the solve left at most 0.3 % inside, moving no vertex
+    more than 3.6 cm. A frame past either limit stays as simulated, and is rejected.
     """
     from garmentnet.geometry.interpenetration import resolve
 
     changed = 0
     for t in range(len(verts)):
         pushed, info = resolve(verts[t], faces, body_frames[t], body_faces, max_iter=8)
-        if 0 < info["penetrating_before"] <= 4 * max_inside_fraction * len(pushed):
+        inside = info["penetrating_before"]
+        if 0 < inside <= max_fraction * len(pushed) and info["max_depth_before"] <= max_depth:
             verts[t] = pushed
             changed += 1
     return changed

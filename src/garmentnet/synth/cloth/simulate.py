@@ -307,6 +307,7 @@ def simulate(
     solver: str = "vbd",
     device: str | None = None,
     max_inside_fraction: float = 0.01,
+    push_out: tuple[float, float] = (0.15, 0.04),
     max_stretch: tuple[float, float] = (1.1, 2.0),
     params: ClothParams | None = None,
     start: np.ndarray | None = None,
@@ -323,6 +324,9 @@ def simulate(
         body_faces: (mb, 3) body triangles.
         body_frames: (T, nb, 3) skinned body per 30-fps frame; frame 0 must be the body the
             template was settled on (the caller's lead-in starts at rest).
+        push_out: (fraction, depth in m): a frame of the carried template at most this much
+            inside the body is pushed out (:func:`~garmentnet.synth.cloth.proxy.keep_outside`)
+            before it is judged; with no proxy, nothing is pushed.
         max_stretch: (mean, max) edge-length ratio to the template beyond which a frame is bad.
         params: material, contact and gravity (:class:`ClothParams`; defaults: woven cotton).
         proxy: simulate this coarse copy of the template instead and carry the template's
@@ -360,9 +364,7 @@ def simulate(
     verts = sim_verts if proxy is None else proxy.carry(sim_verts)
     pushed = 0
     if proxy is not None:
-        pushed = keep_outside(
-            verts[judge_from:], tf, frames[judge_from:], body_faces, max_inside_fraction
-        )
+        pushed = keep_outside(verts[judge_from:], tf, frames[judge_from:], body_faces, *push_out)
     t2 = time.perf_counter()
     reasons = _judge(verts, sim_verts, tf, sv, sf, frames, body_faces, judge_from,
                      max_inside_fraction, max_stretch)  # fmt: skip
