@@ -31,8 +31,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 from garmentnet.data.preprocess import crop_resize  # noqa: E402
-from garmentnet.synth import render as R  # noqa: E402
 from garmentnet.synth.body.anny import make_body, reference_phenotype  # noqa: E402
+from garmentnet.synth.render import mitsuba as R  # noqa: E402
 
 
 def rough_shirt(body_v: np.ndarray):

@@ -24,6 +24,8 @@ cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
 SIZE=${SIZE:-repro}
 DATA_JOBS=${DATA_JOBS:-2}
+# two jobs on 2 cores run best at one thread each (conf/generate.yaml: threads)
+THREADS=${THREADS:-$([ "$DATA_JOBS" -gt 1 ] && echo 1 || echo null)}
 # DRAWS renders per simulated frame (render.draws). On the 2-core CPU the 3 h budget allows ~300
 # optimizer steps per row, where three renders buy nothing over one and cost ~20 min of rendering;
 # with the steps to use them (a GPU: DRAWS=3 TRAINER=gpu) they do (docs/performance.md)
@@ -52,12 +54,19 @@ generate() {  # garment out_dir size [overrides...]
     stamp "re-rendering $one with $DRAWS renders per frame -> $out"
     $PY -m garmentnet.synth.rerender "$one" "$out" --draws "$DRAWS"; return
   fi
-  local files=${FILES:-[]}
-  stamp "generating $out"
-  $PY generate.py -m garment="$garment" size="$size" out_dir="$out" "motion.files=$files" \
-    jobs="$DATA_JOBS" job="range(0,$DATA_JOBS)" hydra/launcher=joblib \
-    hydra.launcher.n_jobs="$DATA_JOBS" hydra.sweep.dir="$OUT/generate/$garment" \
-    render.draws="$DRAWS" "$@"
+  local files=${FILES:-[]} dir="$OUT/generate/$garment" pids=() j
+  stamp "generating $out ($DATA_JOBS jobs of ${THREADS} thread(s); logs in $dir)"
+  mkdir -p "$dir"
+  # one process a job (each builds the manifest of the shards done when it ends: the last, all)
+  for ((j = 0; j < DATA_JOBS; j++)); do
+    $PY generate.py garment="$garment" size="$size" out_dir="$out" "motion.files=$files" \
+      jobs="$DATA_JOBS" job="$j" threads="$THREADS" render.draws="$DRAWS" \
+      hydra.run.dir="$dir/job$j" "$@" > "$dir/job$j.log" 2>&1 &
+    pids+=($!)
+  done
+  for pid in "${pids[@]}"; do wait "$pid" || { echo "generate: a job failed ($dir)" >&2; exit 1; }; done
+  grep -h "wall time" "$dir"/job*.log || true
+  stamp "$out done"
 }
 
 train_table() {  # split table dataset epochs

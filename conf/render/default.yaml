@@ -12,3 +12,5 @@ randomize: true       # appearance draws per sample (synth/render/appearance.py)
                       # (stripes, a print, both, or plain; a fabric weave), a skin tone, sun or an
                       # indoor ceiling light; stored in the dataset's `appearance` array. false:
                       # the paper's look (flat colour, one skin tone, sun and sky)
+exclusive: true       # generator jobs on one machine take turns at rendering: two Mitsuba renders at
+                      # once run ~3x slower each on the 2-core CPU (synth/render/turns.py)

@@ -204,3 +204,27 @@ def test_sizes_play_the_shipped_cmu_clips(size):
 
     cfg = compose_generate([f"size={size}"])
     assert cfg.motion.source == "cmu" and cfg.motion.names is None
+
+
+@pytest.mark.parametrize(
+    ("size", "bodies", "sequences", "frames"),
+    [("repro", 20, 200, 5000), ("repro_dress", 1, 60, 1500)],
+)
+def test_reproduction_sizes_plan_enough_sequences(size, bodies, sequences, frames):
+    """The reproduction's sets plan at least the bodies, sequences and frames the sequence split
+    needs (the quality checks reject a few per cent: the plans leave room for it)."""
+    from conftest import compose_generate
+
+    from garmentnet.synth.motion.files import load_motions
+    from garmentnet.synth.options import MotionOptions
+    from garmentnet.synth.pipeline import plan_sequences
+
+    cfg = compose_generate([f"size={size}"])
+    motion = MotionOptions(**{k: cfg.motion[k] for k in ("source", "names", "categories", "files")})
+    plans = plan_sequences(
+        cfg.body.num_bodies, load_motions(motion), max_frames=cfg.motion.max_frames,
+        chunk_frames=cfg.motion.chunk_frames, per_body=cfg.motion.per_body, seed=cfg.seed,
+    )  # fmt: skip
+    assert len({p.body_id for p in plans}) >= bodies
+    assert len(plans) >= sequences
+    assert sum(p.stop - p.start for p in plans) >= 1.05 * frames

@@ -100,6 +100,7 @@ class RenderOptions:
     image_size: int = 64
     pad: int = 5
     randomize: bool = True
+    exclusive: bool = True  # jobs on one machine take turns at rendering (render/turns.py)
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ from garmentnet.synth.options import GeneratorOptions
 from garmentnet.synth.render import mitsuba as render_lib
 from garmentnet.synth.render.appearance import sample_appearance, template_uv
 from garmentnet.synth.render.draws import sample_light
+from garmentnet.synth.render.turns import render_turn
 
 log = logging.getLogger(__name__)
 MIN_MASK_FRACTION = 0.02  # of the rendered frame: below this the garment is out of view
@@ -291,40 +292,10 @@ class Generator:
         t0 = time.perf_counter()
         result = self._simulate(plan.body_id, frames, garment_start, judge_from=record_from)
         timings["simulate"] = time.perf_counter() - t0 + t_rest
-        rejected: dict[str, int] = {}
-        samples = []
-        body_faces = self.bodies[plan.body_id].faces
-        # one sky per body, the sun drawn per render: Mitsuba's sunsky emitter recomputes its sky
-        # for every new turbidity (2.5-3 s on the 2-core CPU, against ~0.6 s for a render), and a
-        # job plays its bodies' sequences one body after the other (tasks.generate._my_plans)
-        sky_rng = np.random.default_rng([int(self.cfg.seed), plan.body_id, SKY_STREAM])
-        turbidity = float(sample_light(sky_rng)[3])
-        t_render = 0.0
-        for i in range(record_from, len(frames)):
-            t = i - record_from
-            if not result.valid[i]:
-                reason = (result.reasons[i] or "invalid").split(":")[0].strip()
-                rejected[reason] = rejected.get(reason, 0) + 1
-                continue
-            # render.draws renders of one simulated frame (a camera, sun and colour draw each, as
-            # the paper rendered under several lighting conditions): the simulation is the cost
-            for _ in range(int(self.cfg.render.draws)):
-                t1 = time.perf_counter()
-                sample = self.render_frame(
-                    result.vertices[i], frames[i], body_faces, roots[t], rng, turbidity
-                )
-                t_render += time.perf_counter() - t1
-                if sample is None:
-                    rejected["garment_out_of_view"] = rejected.get("garment_out_of_view", 0) + 1
-                    continue
-                sample.update(
-                    sequence=plan.sequence,
-                    frame=plan.start + t,
-                    body_id=plan.body_id,
-                    motion_id=plan.motion_id,
-                )
-                samples.append(sample)
-        timings["render"] = t_render
+        with render_turn(self.cfg.render.exclusive) as timings["render_wait"]:
+            t0 = time.perf_counter()
+            samples, rejected = self._render_sequence(plan, result, frames, roots, record_from, rng)
+            timings["render"] = time.perf_counter() - t0
         arrays = {k: np.stack([s[k] for s in samples]) for k in samples[0]} if samples else {}
         meta = {
             "timings": timings,
@@ -334,6 +305,37 @@ class Generator:
             "frames_pushed_out": int(result.pushed_out),
         }
         return arrays, meta
+
+    def _render_sequence(self, plan, result, frames, roots, record_from, rng):
+        """The samples of a simulated sequence's valid recorded frames, and the rejects' count
+        by reason."""
+        rejected: dict[str, int] = {}
+        samples = []
+        body_faces = self.bodies[plan.body_id].faces
+        # one sky per body, the sun drawn per render: Mitsuba's sunsky emitter recomputes its sky
+        # for every new turbidity (2.5-3 s on the 2-core CPU, against ~0.6 s for a render), and a
+        # job plays its bodies' sequences one body after the other (tasks.generate._my_plans)
+        sky_rng = np.random.default_rng([int(self.cfg.seed), plan.body_id, SKY_STREAM])
+        turbidity = float(sample_light(sky_rng)[3])
+        for i in range(record_from, len(frames)):
+            t = i - record_from
+            if not result.valid[i]:
+                reason = (result.reasons[i] or "invalid").split(":")[0].strip()
+                rejected[reason] = rejected.get(reason, 0) + 1
+                continue
+            # render.draws renders of one simulated frame (a camera, sun and colour draw each, as
+            # the paper rendered under several lighting conditions): the simulation is the cost
+            for _ in range(int(self.cfg.render.draws)):
+                sample = self.render_frame(
+                    result.vertices[i], frames[i], body_faces, roots[t], rng, turbidity
+                )
+                if sample is None:
+                    rejected["garment_out_of_view"] = rejected.get("garment_out_of_view", 0) + 1
+                    continue
+                sample.update(sequence=plan.sequence, frame=plan.start + t,
+                              body_id=plan.body_id, motion_id=plan.motion_id)  # fmt: skip
+                samples.append(sample)
+        return samples, rejected
 
     def render_frame(self, garment_w, body_w, body_faces, root, rng, turbidity=None) -> dict | None:
         r = self.cfg.render

@@ -26,6 +26,25 @@ def _my_plans(plans, jobs: int, job: int | None):
     return plans[job * len(plans) // jobs : (job + 1) * len(plans) // jobs]
 
 
+def limit_threads(threads: int | None) -> None:
+    """At most ``threads`` threads for Mitsuba's renders and torch (None: their defaults).
+
+    Two jobs on a 2-core machine run best at one thread each: a job's cloth simulation already
+    runs on one (Warp), and with ``render.exclusive`` the two jobs' renders never overlap, so one
+    job renders on one core while the other simulates on the other."""
+    if threads is None:
+        return
+    if int(threads) < 1:
+        from garmentnet.errors import UserError
+
+        raise UserError(f"threads={threads}: must be >= 1 (or null: the libraries' defaults)")
+    import drjit
+    import torch
+
+    drjit.set_thread_count(int(threads))
+    torch.set_num_threads(int(threads))
+
+
 def garment_sim(cfg: DictConfig) -> DictConfig:
     """``cfg.sim`` with the garment's own ``sim:`` settings over it (the dress's iterations)."""
     return OmegaConf.merge(cfg.sim, cfg.garment.get("sim") or {})
@@ -51,6 +70,7 @@ def generate(cfg: DictConfig) -> Path:
     out_dir = Path(cfg.out_dir).expanduser()
     DatasetWriter.check_out_dir(out_dir, cfg.garment.name)  # before the bodies and the settle
     started = time.perf_counter()
+    limit_threads(cfg.get("threads"))
     options = OmegaConf.to_container(generator_config(cfg), resolve=True)
     gen = Generator(GeneratorOptions.from_mapping(options))
     config = OmegaConf.to_container(cfg, resolve=True)
