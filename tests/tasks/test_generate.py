@@ -214,7 +214,6 @@ def test_reproduction_sizes_plan_enough_sequences(size, bodies, sequences, frame
     """The reproduction's sets plan at least the bodies, sequences and frames the sequence split
     needs (the quality checks reject a few per cent: the plans leave room for it)."""
     from conftest import compose_generate
-
     from garmentnet.synth.motion.files import load_motions
     from garmentnet.synth.options import MotionOptions
     from garmentnet.synth.pipeline import plan_sequences
