@@ -1,18 +1,28 @@
-"""The real-photo evaluation: its summary, its groups, its refusal of a folder that is not CCP.
+"""The real-photo evaluation: its summary, its groups, its refusal of a folder that is not CCP,
+and the parser on four held-out CCP photos (the full figures are docs/real_photos.md's).
 
-With GARMENTNET_CCP pointing at a Clothing Co-Parsing folder (scripts/fetch_ccp.sh), the parser
-is also checked on four held-out CCP photos; the full figures are docs/real_photos.md's."""
+The CCP photos are the five shipped in tests/fixtures/ccp (README.md there), or, with
+GARMENTNET_CCP pointing at a full Clothing Co-Parsing checkout (scripts/fetch_ccp.sh), that
+checkout's, all 48 evaluation photos checked by sha256 first."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from garmentnet.eval.real_photos import sleeve_groups, summarize
+
+# CCP photos 0150, 0193, 0244, 0408 (the first four of "tee_trousers") and 0214, with their labels
+CCP_FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "ccp"
+
+
+def _ccp_root() -> str:
+    return os.environ.get("GARMENTNET_CCP") or str(CCP_FIXTURE)
 
 
 def _row(pid, group, method, iou, trousers):
@@ -61,13 +71,17 @@ def test_not_a_ccp_folder_is_one_line(tmp_path):
     ]
 
 
-@pytest.mark.skipif(not os.environ.get("GARMENTNET_CCP"), reason="GARMENTNET_CCP not set")
 def test_parser_on_held_out_ccp_photos():
     from garmentnet.segment import segment_person
     from garmentnet.segment.ccp import eval_photos, read_labels, read_photo, target_mask
 
-    root = os.environ["GARMENTNET_CCP"]
-    for p in [q for q in eval_photos(root) if q.group == "tee_trousers"][:4]:
+    root = _ccp_root()
+    first4 = [q.id for q in eval_photos() if q.group == "tee_trousers"][:4]
+    # a full checkout: all 48 photos' sha256 checked; the fixture: these four's
+    checked = eval_photos(root, ids=None if os.environ.get("GARMENTNET_CCP") else first4)
+    photos = [q for q in checked if q.group == "tee_trousers"][:4]
+    assert [p.id for p in photos] == first4
+    for p in photos:
         labels = read_labels(root, p.id)
         mask, _ = segment_person(read_photo(root, p.id), "tshirt")
         truth, trousers = target_mask(labels, "tshirt"), np.isin(labels, (25, 27, 31, 53))
@@ -75,13 +89,12 @@ def test_parser_on_held_out_ccp_photos():
         assert (mask & trousers).sum() <= 0.02 * max(trousers.sum(), 1), p.id
 
 
-@pytest.mark.skipif(not os.environ.get("GARMENTNET_CCP"), reason="GARMENTNET_CCP not set")
 def test_steps_figure_has_a_row_per_photo(tmp_path):
     import imageio.v3 as iio
 
     from garmentnet.eval.segmentation_figure import ROW_HEIGHT, steps_figure
 
-    path = steps_figure(os.environ["GARMENTNET_CCP"], ["0150", "0214"], tmp_path / "steps.jpg")
+    path = steps_figure(_ccp_root(), ["0150", "0214"], tmp_path / "steps.jpg")
     sheet = iio.imread(path)
     assert sheet.shape[0] == 2 * ROW_HEIGHT and sheet.shape[1] > 3 * ROW_HEIGHT // 2
     assert not list(tmp_path.glob(".*tmp*"))  # written under a temporary name, then renamed

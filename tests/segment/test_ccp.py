@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -13,6 +15,8 @@ from garmentnet.segment.ccp import (
     fold_labels,
     target_mask,
 )
+
+CCP_FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "ccp"  # 5 of the 48 photos
 
 
 def test_fold_labels_separates_garment_from_what_surrounds_it():
@@ -55,3 +59,14 @@ def test_a_changed_file_is_refused(tmp_path):
     (tmp_path / "photos" / f"{first.id}.jpg").unlink()
     with pytest.raises(CCPError, match="missing"):
         eval_photos(tmp_path)
+
+
+def test_a_subset_folder_checks_only_the_ids_asked_for():
+    ids = ["0214", "0150", "0193", "0244", "0408"]
+    photos = eval_photos(CCP_FIXTURE, ids=ids)  # the shipped files match the recorded sha256
+    assert [p.id for p in photos] == ["0150", "0193", "0244", "0408", "0214"]  # the list's order
+    assert [p.garment for p in photos] == ["tshirt"] * 4 + ["dress"]
+    with pytest.raises(CCPError, match="missing from the CCP folder"):
+        eval_photos(CCP_FIXTURE)  # a checkout must hold all 48
+    with pytest.raises(CCPError, match="not in the evaluation list: 0001"):
+        eval_photos(CCP_FIXTURE, ids=["0150", "0001"])

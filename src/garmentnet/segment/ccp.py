@@ -2,9 +2,10 @@
 
 CCP [Yang, Luo & Lin, CVPR 2014] is 1004 street photos of people, each with a pixel-level label
 map of 59 classes (``annotations/pixel-level/NNNN.mat``, key ``groundtruth``), released under
-Apache-2.0 at github:bearpaw/clothing-co-parsing (commit fe34fb7). The project keeps no
+Apache-2.0 at github:bearpaw/clothing-co-parsing (commit fe34fb7). The package keeps no
 photo: it keeps the ids and sha256 sums of its evaluation subset (``ccp_eval.tsv``) and reads a
-CCP folder you point it at (``photos/`` + ``annotations/pixel-level/``).
+CCP folder you point it at (``photos/`` + ``annotations/pixel-level/``); the tests ship five of
+the photos with their labels (``tests/fixtures/ccp``).
 
 The parser does not need 59 classes; it needs to tell the garment from what a photo of a person
 shows around it. CCP's labels are folded into seven (``PARSER_CLASSES``): background, upper
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -120,10 +122,14 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def eval_photos(root: str | Path | None = None, *, verify: bool = True) -> list[EvalPhoto]:
+def eval_photos(
+    root: str | Path | None = None, *, verify: bool = True, ids: Iterable[str] | None = None
+) -> list[EvalPhoto]:
     """The evaluation subset (48 photos: 24 T-shirt + trousers, 8 T-shirt + shorts or skirt,
     16 dresses). With ``root`` and ``verify``, every file's sha256 is checked against the list,
-    so a result is always on the same photos and labels."""
+    so a result is always on the same photos and labels. ``ids``: only these photos of the list
+    (in its order; an id not in it is an error), and only their files are checked: a folder
+    that holds a few of them (the tests' ``tests/fixtures/ccp``) is enough."""
     with EVAL_LIST.open() as f:
         rows = [
             r for r in csv.DictReader((ln for ln in f if not ln.startswith("#")), delimiter="\t")
@@ -138,6 +144,11 @@ def eval_photos(root: str | Path | None = None, *, verify: bool = True) -> list[
         )
         for r in rows
     ]
+    if ids is not None:
+        wanted = set(ids)
+        if unknown := wanted - {p.id for p in photos}:
+            raise CCPError(f"not in the evaluation list: {', '.join(sorted(unknown))}")
+        photos = [p for p in photos if p.id in wanted]
     if root is not None and verify:
         root = _check_root(Path(root))
         for p in photos:
