@@ -67,6 +67,9 @@ def _shard(ds, start: int, stop: int, rng, *, randomize: bool, render_cfg: dict,
                 if d == 0
                 else _new_draw(rng, root, render_cfg)
             )
+            if d > 0:  # the source's sky: a new turbidity costs Mitsuba's sunsky 2.5-3 s
+                draw["light"] = draw["light"].copy()
+                draw["light"][:, 3] = src["light"][i][:, 3]
             look = sample_appearance(rng, views, randomize)
             rgb, mask = render_lib.render_views(
                 garment, t["faces"], body, t["body_faces"], draw["camera"], draw["light"][0],

@@ -126,9 +126,9 @@ def keep_outside(verts, faces, body_frames, body_faces, max_fraction=0.15, max_d
     own interpenetration removal (Algorithm 1,
     :func:`garmentnet.geometry.interpenetration.resolve`: penetrating vertices moved 2 mm
     outside, the push spread smoothly over their neighbours) puts those vertices back on the
-    surface. Measured on 288 recorded CMU frames (docs/generator.md): every frame was at most
-    15 % inside and at most 3.5 cm deep, and the solve left at most 0.3 % inside, moving no vertex
-    more than 3.6 cm. A frame past either limit stays as simulated, and is rejected.
+    surface. The limits come from ``bench/bench_push_out.py`` (the depths it measured on CMU
+    frames and what the solve left inside: docs/generator.md). A frame past either limit stays
+    as simulated, and is rejected.
     """
     from garmentnet.geometry.interpenetration import resolve
 
