@@ -15,8 +15,8 @@ seed: 0
 # (null: all of it). Each sequence is one shard, so re-running resumes where a job stopped.
 jobs: 1
 job: null
-threads: null         # threads per job for renders and torch (null: the libraries' defaults); two jobs
-                      # on 2 cores run best at 1 each (tasks/generate.py: limit_threads)
+threads: null         # threads per job for renders and torch (null: the libraries' defaults), for many
+                      # jobs on one large machine (tasks/generate.py: limit_threads)
 finalize: true        # rebuild manifest.json (+ contact sheet) once this job's shards are written
 contact_sheet: true
 progress: true

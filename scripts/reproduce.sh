@@ -24,8 +24,9 @@ cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
 SIZE=${SIZE:-repro}
 DATA_JOBS=${DATA_JOBS:-2}
-# two jobs on 2 cores run best at one thread each (conf/generate.yaml: threads)
-THREADS=${THREADS:-$([ "$DATA_JOBS" -gt 1 ] && echo 1 || echo null)}
+# threads per job for renders and torch (conf/generate.yaml: threads; null: the libraries' own).
+# On the 2-core CPU, 2 jobs of 1 thread made a sequence in 41 s each, of the default 2 in 35 s
+THREADS=${THREADS:-null}
 # DRAWS renders per simulated frame (render.draws). On the 2-core CPU the 3 h budget allows ~300
 # optimizer steps per row, where three renders buy nothing over one and cost ~20 min of rendering;
 # with the steps to use them (a GPU: DRAWS=3 TRAINER=gpu) they do (docs/performance.md)
@@ -55,7 +56,7 @@ generate() {  # garment out_dir size [overrides...]
     $PY -m garmentnet.synth.rerender "$one" "$out" --draws "$DRAWS"; return
   fi
   local files=${FILES:-[]} dir="$OUT/generate/$garment" pids=() j
-  stamp "generating $out ($DATA_JOBS jobs of ${THREADS} thread(s); logs in $dir)"
+  stamp "generating $out ($DATA_JOBS jobs, threads=$THREADS; logs in $dir)"
   mkdir -p "$dir"
   # one process a job (each builds the manifest of the shards done when it ends: the last, all)
   for ((j = 0; j < DATA_JOBS; j++)); do

@@ -27,11 +27,9 @@ def _my_plans(plans, jobs: int, job: int | None):
 
 
 def limit_threads(threads: int | None) -> None:
-    """At most ``threads`` threads for Mitsuba's renders and torch (None: their defaults).
-
-    Two jobs on a 2-core machine run best at one thread each: a job's cloth simulation already
-    runs on one (Warp), and with ``render.exclusive`` the two jobs' renders never overlap, so one
-    job renders on one core while the other simulates on the other."""
+    """At most ``threads`` threads for Mitsuba's renders and torch (None: their defaults), for
+    many jobs on one large machine. (On the 2-core CPU two jobs of one thread each were slower
+    than two of the default two: a one-thread render took more than twice as long.)"""
     if threads is None:
         return
     if int(threads) < 1:
