@@ -2,6 +2,7 @@
 
     python predict.py ckpt=CKPT image=PHOTO [out_dir=DIR] [format=obj|ply|glb] [garment=tshirt]
     python predict.py ckpt=TWO_VIEW_CKPT image=FRONT back_image=BACK
+    python predict.py ckpt=CKPT images=DIR          (or 'images=photos/*.jpg': loaded once)
     python predict.py ckpt=CKPT video=CLIP.mp4 [smooth=1.5]        (or frames=DIR)
     python predict.py ... segment=scribbles segment.scribbles=STROKES.png   (or segment=mask segment.mask=PNG)
     python predict.py ckpt=GFB_CKPT image=PHOTO body.gender=1 body.weight=0.6 [body.motion=walk body.frame=8]

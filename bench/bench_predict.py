@@ -7,6 +7,9 @@ run ``--runs`` times in one process through the real task (``garmentnet.tasks.pr
 what ``predict.py`` does, checkpoint loading included, excluded from the stages); the figures are
 medians over the runs after the first, with the first (cold) run recorded too.
 
+Also ``--batch`` (20) photos: that many separate ``predict.py image=`` processes against one
+``predict.py images=DIR`` (the checkpoint and the parser loaded once), wall seconds.
+
 Configurations: a GfG checkpoint (pooled head) — the headline, with predict.py's default
 ``runtime=auto`` (ONNX Runtime on a CPU) —, the same with ``runtime=torch`` (its baseline), a GfB
 checkpoint dressing an anny body (interpenetration removal runs), and the network alone with
@@ -162,6 +165,33 @@ def bench_task(name: str, overrides: list[str], runs: int, tmp: Path) -> dict:
     return row
 
 
+def bench_batch(ckpt: Path, image: Path, n: int, tmp: Path) -> dict:
+    """``n`` photos: ``n`` separate ``predict.py image=`` calls against one ``images=DIR`` call
+    (wall seconds, each a fresh process as a user would run it)."""
+    import shutil
+    import subprocess
+
+    folder = tmp / "batch_photos"
+    folder.mkdir(exist_ok=True)
+    for i in range(n):
+        shutil.copy(image, folder / f"photo_{i:02d}{image.suffix}")
+    script = str(Path(__file__).resolve().parents[1] / "predict.py")
+    common = [f"ckpt={ckpt}", "segment=auto", "threads=1", "device=cpu", "preview=false"]
+
+    def run(args: list[str]) -> float:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, script, *common, *args, f"hydra.run.dir={tmp / 'hy'}"],
+                       check=True, capture_output=True, cwd=tmp)  # fmt: skip
+        return time.perf_counter() - t0
+
+    separate = sum(run([f"image={p}", f"out_dir={tmp / 'sep' / p.stem}"])
+                   for p in sorted(folder.iterdir()))  # fmt: skip
+    batch = run([f"images={folder}", f"out_dir={tmp / 'batch'}"])
+    return {"name": "images_dir_vs_separate_calls", "photos": n,
+            "separate_calls_s": round(separate, 2), "images_dir_s": round(batch, 2),
+            "speedup": round(separate / batch, 2)}  # fmt: skip
+
+
 def bench_flatten(steps: int = 20) -> dict:
     """Batch-1 network time of the paper's flatten head (full space, 3 x 6436 outputs), 1 thread,
     in eager torch and in ONNX Runtime (why runtime=auto keeps torch for this head)."""
@@ -191,6 +221,7 @@ def main() -> int:
     parser.add_argument("--gfb-ckpt", type=Path, help="a gfb checkpoint (default: trained 1 step)")
     parser.add_argument("--image", type=Path, help="the photo (default: rendered)")
     parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--batch", type=int, default=20, help="photos of the images=DIR row")
     parser.add_argument(
         "--no-flatten", action="store_true", help="skip the flatten-head network row"
     )
@@ -217,6 +248,7 @@ def main() -> int:
                 "photo_gfb_dress_body", [f"ckpt={gfb}", *common, "body.weight=0.7"], args.runs, tmp
             ),  # fmt: skip
         ]
+        results.append(bench_batch(gfg, image, args.batch, tmp))
         for row in results:
             print(json.dumps(row), flush=True)
     ratio = {
@@ -249,7 +281,7 @@ def main() -> int:
         "targets": TARGETS,
         "units": "milliseconds; medians over the warm runs (all but the first)",
         "results": results,
-        "ratios": ratio,
+        "ratios": ratio | {"images_dir_vs_separate_calls": results[3]["speedup"]},
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp_out = args.out.with_name(f".{args.out.name}.tmp")

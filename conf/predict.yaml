@@ -1,5 +1,6 @@
 # One photo:      python predict.py ckpt=CKPT image=PHOTO [out_dir=DIR] [format=obj|ply|glb]
 # A photo pair:   python predict.py ckpt=TWO_VIEW_CKPT image=FRONT back_image=BACK
+# Many photos:    python predict.py ckpt=CKPT images=DIR (or 'images=photos/*.jpg')
 # A video:        python predict.py ckpt=CKPT video=CLIP.mp4 [smooth=1.5]   (or frames=DIR)
 # Segmentation:   segment=auto (a photo of a person: the human parser; no person: GrabCut)
 #                 | segment=grabcut (the paper's: a garment on a uniform background)
@@ -21,6 +22,8 @@ ckpt: ???             # a checkpoint written by train.py (self-contained: templa
 # (the group also names the reference body's gender for a GfB body; null: don't check)
 image: null           # the photo (front view)
 back_image: null      # the back photo, for two-view (front+back) checkpoints
+images: null          # many photos: a folder or a glob ("photos/*.jpg"), the checkpoint loaded once;
+                      #   one folder a photo in out_dir, and summary.csv (tasks/predict_batch.py)
 video: null           # a clip (anything ffmpeg decodes)
 frames: null          # or a folder of frames (natural name order)
 max_frames: null      # read at most this many frames of a video / folder

@@ -12,8 +12,11 @@ task function in-process.
 
 from __future__ import annotations
 
+import csv
 import json
+import logging
 import os
+import shutil
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -383,3 +386,79 @@ def test_bad_input_one_line_nothing_written(runs, name):
     assert "Traceback" not in proc.stderr + proc.stdout
     assert not out.exists() or not any(out.rglob("garment*")), list(out.rglob("*"))
     assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no staging left
+
+
+def _photo_folder(tmp: Path, files: dict[str, Path]) -> Path:
+    folder = tmp / "photos"
+    folder.mkdir()
+    for name, src in files.items():
+        shutil.copy(src, folder / name)
+    (folder / "notes.txt").write_text("not a photo: skipped by its suffix\n")
+    return folder
+
+
+def test_images_folder_loads_the_checkpoint_once(scenes, ckpts, template, tmp_path, caplog):
+    from hydra import compose, initialize_config_dir
+
+    from garmentnet.tasks.predict import predict
+
+    folder = _photo_folder(tmp_path, {"a.png": scenes["front"], "b.png": scenes["rgba"]})
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("predict", overrides=[f"ckpt={ckpts['gfg']}", f"images={folder}",
+                                            f"out_dir={tmp_path / 'out'}", "preview=false"])  # fmt: skip
+    with caplog.at_level(logging.INFO, logger="garmentnet.tasks.predict_batch"):
+        report = predict(cfg)
+    assert sum("once for 2 photos" in r.getMessage() for r in caplog.records) == 1
+    assert [r["status"] for r in report["rows"]] == ["ok", "ok"] and report["failed"] == 0
+    for name in ("a", "b"):
+        _check_mesh(tmp_path / "out" / name / "garment.obj", template)
+        assert json.loads((tmp_path / "out" / name / "predict.json").read_text())["mesh"]
+    with open(tmp_path / "out" / "summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["folder"] for r in rows] == ["a", "b"] and all(float(r["network"]) > 0 for r in rows)
+
+
+def test_images_folder_with_a_bad_photo_goes_on_and_exits_1(scenes, ckpts, tmp_path):
+    folder = _photo_folder(
+        tmp_path, {"good.png": scenes["front"], "bad.png": scenes["not_an_image"]}
+    )
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "predict.py"), f"ckpt={ckpts['gfg']}", f"images={folder}",
+         f"out_dir={out}", "preview=false", f"hydra.run.dir={tmp_path / 'hydra'}"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 1, proc.stderr[-2000:]
+    # (the good photo's pose model also logs a line of TensorFlow Lite's own on stderr)
+    lines = [ln for ln in proc.stderr.strip().splitlines() if not ln.startswith("INFO: ")]
+    assert len(lines) == 2 and "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    assert "bad.png" in lines[0] and "not an image" in lines[0], lines[0]
+    assert lines[1] == f"error: images={folder}: 1 of 2 photos failed (see {out / 'summary.csv'})"
+    assert (out / "good" / "garment.obj").is_file() and not (out / "bad").exists()
+    with open(out / "summary.csv") as f:
+        status = {r["folder"]: r["status"] for r in csv.DictReader(f)}
+    assert status["good"] == "ok" and status["bad"].startswith("error: ")
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("images=/nonexistent/*.jpg", "no photos there"),
+        ("segment=scribbles", "use auto or grabcut"),
+    ],
+)
+def test_images_bad_settings_one_line(ckpts, scenes, tmp_path, override, message):
+    args = (
+        [f"images={scenes['front'].parent}/front.png", override]
+        if "segment" in override
+        else [override]
+    )
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "predict.py"), f"ckpt={ckpts['gfg']}", *args,
+         f"out_dir={tmp_path / 'out'}", f"hydra.run.dir={tmp_path / 'hydra'}"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 1
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], proc.stderr[-2000:]
+    assert not (tmp_path / "out").exists()

@@ -30,6 +30,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +39,7 @@ from omegaconf import DictConfig, OmegaConf
 from garmentnet.cli import torch_device
 from garmentnet.data.representation import BODY_REPRESENTATIONS
 from garmentnet.errors import UserError
+from garmentnet.tasks.predict_batch import predict_images
 from garmentnet.tasks.predict_outputs import (
     Staging,
     ms_since,
@@ -72,14 +74,14 @@ def _user_errors():
 
 # -- configuration ---------------------------------------------------------------------------------
 def _check_cfg(cfg: DictConfig) -> str:
-    """Validate the plain values; return the input kind: photo | video | frames."""
+    """Validate the plain values; return the input kind: photo | images | video | frames."""
     if OmegaConf.is_missing(cfg, "ckpt") or not cfg.ckpt:
         raise UserError("ckpt=PATH is required (a checkpoint written by train.py)")
-    given = [k for k in ("image", "video", "frames") if cfg.get(k) is not None]
+    given = [k for k in ("image", "images", "video", "frames") if cfg.get(k) is not None]
     if len(given) != 1:
         raise UserError(
-            "give exactly one input: image=PHOTO [back_image=BACK], video=CLIP or frames=DIR"
-            + (f" (got {', '.join(given)})" if given else "")
+            "give exactly one input: image=PHOTO [back_image=BACK], images=DIR_OR_GLOB, "
+            "video=CLIP or frames=DIR" + (f" (got {', '.join(given)})" if given else "")
         )
     if cfg.get("back_image") is not None and given[0] != "image":
         raise UserError("back_image= goes with image= (two-view checkpoints), not with a sequence")
@@ -178,8 +180,11 @@ def _segment(cfg: DictConfig, photo: np.ndarray, guidance, what: str, garment: s
 def predict(cfg: DictConfig) -> dict:
     """Run the inference ``cfg`` (a composed ``conf/predict.yaml``); returns the summary that is
     also written to ``predict.json`` (with ``out_dir`` and the written ``files``)."""
+    kind = _check_cfg(cfg)
     with _user_errors():
-        return _predict(cfg)
+        if kind == "images":
+            return predict_images(cfg, _out_dir(cfg), load_predictor, partial(_predict_photo, cfg))
+        return _predict(cfg, kind)
 
 
 def body_spec(cfg: DictConfig) -> dict:
@@ -280,29 +285,55 @@ def _write_outputs(
     return summary
 
 
-def _predict(cfg: DictConfig) -> dict:
-    from garmentnet.infer.dress_body import body_requested, load_body
+def load_predictor(cfg: DictConfig):
+    """The checkpoint's :class:`~garmentnet.infer.predictor.Predictor` (one warm-up forward
+    pass), and the writers imported: everything a photo's prediction loads once."""
     from garmentnet.infer.predictor import Predictor
 
-    started = time.perf_counter()
-    kind = _check_cfg(cfg)
-    out = _out_dir(cfg)
-    timings: dict[str, float] = {}
-
-    # cheap checks first: the inputs and the user's strokes/mask; then the checkpoint (the
-    # parser needs its garment); then the segmentation (a clip's is the slow part)
-    t0 = time.perf_counter()
-    names, photos, views, fps = _load_inputs(cfg, kind)
-    guidance = [_user_guidance(cfg, v, p) for v, p in zip(views, photos, strict=False)]
     predictor = Predictor.load(
         Path(str(cfg.ckpt)).expanduser(), garment=cfg.garment.name if cfg.get("garment") else None,
         device=torch_device(str(cfg.device), cfg.get("threads")),
         runtime=str(cfg.get("runtime", "auto")), threads=cfg.get("threads"),
     )  # fmt: skip
     _preload_writers()
+    return predictor
+
+
+def _predict(cfg: DictConfig, kind: str) -> dict:
+    started = time.perf_counter()
+    out = _out_dir(cfg)
+    timings: dict[str, float] = {}
+    # cheap checks first: the inputs and the user's strokes/mask; then the checkpoint (the
+    # parser needs its garment); then the segmentation (a clip's is the slow part)
+    t0 = time.perf_counter()
+    names, photos, views, fps = _load_inputs(cfg, kind)
+    guidance = [_user_guidance(cfg, v, p) for v, p in zip(views, photos, strict=False)]
+    predictor = load_predictor(cfg)
+    timings["load"] = ms_since(t0)
+    summary = predict_inputs(
+        cfg, kind, out, predictor, names, photos, guidance, fps, timings, started
+    )
+    _log(summary)
+    return summary
+
+
+def _predict_photo(cfg, out: Path, predictor, what: str, photo: np.ndarray) -> dict:
+    """One front photo with a loaded predictor (``images=``: each photo of the folder)."""
+    return predict_inputs(cfg, "photo", out, predictor, [what], [photo], [None], 0.0, {})
+
+
+def predict_inputs(
+    cfg, kind, out, predictor, names, photos, guidance, fps, timings, started=None
+) -> dict:
+    """One prediction with a loaded ``predictor``: segment ``photos`` (a photo, a pair or a
+    clip's frames; ``names`` for messages, ``guidance`` the user's strokes or masks), dress a
+    body when asked, run the network and write everything into ``out``; returns the summary
+    (its ``total_s`` counted from ``started``, default now)."""
+    from garmentnet.infer.dress_body import body_requested, load_body
+
+    started = time.perf_counter() if started is None else started
     body_settings = body_spec(cfg)  # once: the checks and the loader read the same mapping
     _check_predictor(cfg, kind, predictor, len(photos), body_settings)
-    timings["load"] = ms_since(t0)
 
     t0 = time.perf_counter()
     notes: list[str] = []
@@ -336,12 +367,9 @@ def _predict(cfg: DictConfig) -> dict:
                             max_iter=int(ip.max_iter)),
     )  # fmt: skip
     timings.update(result.timings_ms)
-
-    summary = _write_outputs(
+    return _write_outputs(
         cfg, kind, out, predictor, result, photos, masks, body, fps, timings, started, notes
     )
-    _log(summary)
-    return summary
 
 
 def _log(summary: dict) -> None:

@@ -324,9 +324,7 @@ def simulate(
         body_faces: (mb, 3) body triangles.
         body_frames: (T, nb, 3) skinned body per 30-fps frame; frame 0 must be the body the
             template was settled on (the caller's lead-in starts at rest).
-        push_out: (fraction, depth in m): a frame of the carried template at most this much
-            inside the body is pushed out (:func:`~garmentnet.synth.cloth.proxy.keep_outside`)
-            before it is judged; with no proxy, nothing is pushed.
+        push_out: (fraction, depth m): proxy frames this little inside are pushed out (keep_outside).
         max_stretch: (mean, max) edge-length ratio to the template beyond which a frame is bad.
         params: material, contact and gravity (:class:`ClothParams`; defaults: woven cotton).
         proxy: simulate this coarse copy of the template instead and carry the template's
