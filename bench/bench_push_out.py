@@ -70,6 +70,8 @@ def measure(garment: str, bodies: int, clips: int, seed: int) -> list[dict]:
 def main() -> None:
     from benchlib import machine_info, write_doc_block
 
+    from garmentnet.atomic import atomic_write_json
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--garment", default="tshirt")
     parser.add_argument("--bodies", type=int, default=4)
@@ -106,9 +108,7 @@ def main() -> None:
         "machine": machine_info(load_before),
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(".tmp")
-    tmp.write_text(json.dumps(report, indent=2) + "\n")
-    os.replace(tmp, args.out)
+    atomic_write_json(args.out, report)
     rows = ["| vertices inside before | frames | left inside after, max | deepest (mm) | largest move (mm) |",
             "| --- | --- | --- | --- | --- |"]  # fmt: skip
     for b in bins:

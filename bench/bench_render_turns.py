@@ -126,6 +126,8 @@ def main() -> None:
         return worker(args.worker, args.start_at, args.seconds)
     from benchlib import machine_info, write_doc_block
 
+    from garmentnet.atomic import atomic_write_json
+
     load_before = os.getloadavg()
     runs = {}
     for kinds in PAIRS:
@@ -152,9 +154,7 @@ def main() -> None:
         "machine": machine_info(load_before),
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(".tmp")
-    tmp.write_text(json.dumps(report, indent=2) + "\n")
-    os.replace(tmp, args.out)
+    atomic_write_json(args.out, report)
     s = slowdown
     write_doc_block(
         HERE.parent / "docs/generator.md",
