@@ -1,8 +1,8 @@
-# motions: the shipped CMU library (70 clips of 8 subjects, src/garmentnet/synth/motion/cmu_data/)
+# motions: the shipped CMU library (72 clips of 10 subjects, src/garmentnet/synth/motion/cmu_data/)
 # every clip:                motion=cmu
 # some clips (quoted ids):   motion=cmu 'motion.names=["07_01","09_01","05_02"]'
 # some categories:           motion=cmu 'motion.categories=[walk,dance]'
-# categories: walk run jump turn dance fight reach sport everyday (clips.tsv lists the clips)
+# categories: walk run jump turn dance fight reach sport everyday sit (clips.tsv lists the clips)
 source: cmu
 names: null                  # CMU clip ids ("07_01", quoted: YAML reads 16_01 as 1601); null: all
 categories: []               # with names null: only the clips of these categories

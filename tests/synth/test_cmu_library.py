@@ -24,9 +24,8 @@ from garmentnet.synth.motion.retarget import foot_heights, standing_frames, to_a
 from garmentnet.synth.options import MotionOptions
 
 REPO = Path(__file__).resolve().parents[2]
-# what the library must cover (sitting down / standing up is missing from its sources:
-# cmu_data/SOURCES.md)
-CATEGORIES = {"walk", "run", "jump", "turn", "dance", "fight", "reach", "sport", "everyday"}
+# what the library must cover (cmu_data/SOURCES.md)
+CATEGORIES = {"walk", "run", "jump", "turn", "dance", "fight", "reach", "sport", "everyday", "sit"}
 
 
 def _one_line(excinfo, *words):
@@ -123,8 +122,8 @@ def test_unknown_clip_and_bad_ids_are_one_line():
         cmu.cmu_clip(1601)  # Hydra and YAML read an unquoted 16_01 as a number
     _one_line(exc, "1601", "quote")
     with pytest.raises(MotionError) as exc:
-        cmu.cmu_clips(["walk", "sit"])
-    _one_line(exc, "sit")
+        cmu.cmu_clips(["walk", "swim"])
+    _one_line(exc, "swim")
 
 
 def test_load_motions_from_the_library():
@@ -183,14 +182,19 @@ def bodies():
 def test_every_clip_plays_on_the_reference_body(bodies, gender):
     """Each clip retargeted onto the reference body, as the generator does (``to_anny_pose``).
 
-    Bounds, measured over the 70 clips on both bodies (worst case in brackets): the joints of
-    every frame move under 20 m/s (14.5: a dancer's foot; a capture glitch such as the all-zero
-    frame of 07_12 moved the hips at 66 m/s) and the root under 12 m/s (4.1: the runs). The
-    retargeting puts the lowest foot point on z = 0 on standing frames and smooths that over
-    50 ms, so on standing frames the median foot height is within 4 cm of the ground (3.3 cm:
+    Bounds, measured over the 70 clips of subjects 1-9 on both bodies (worst case in brackets):
+    the joints of every frame move under 20 m/s (14.5: a dancer's foot; a capture glitch such as
+    the all-zero frame of 07_12 moved the hips at 66 m/s) and the root under 12 m/s (4.1: the
+    runs). The retargeting puts the lowest foot point on z = 0 on standing frames and smooths that
+    over 50 ms, so on standing frames the median foot height is within 4 cm of the ground (3.3 cm:
     a dance clip on its toes; 1 mm typically), the clip's floor (10th percentile) within 3 cm
-    (1.5), no foot point sinks 10 cm below it (6.9: a run's landing between standing frames)
-    and no vertex 10 cm below it on every 10th frame (4.3). No NaN anywhere.
+    (1.5), no foot point sinks 10 cm below it (6.9: a run's landing between standing frames) and
+    no vertex 10 cm below it on every 10th frame (4.3). No NaN anywhere. The two sitting clips
+    stay well inside every bound (joints 5.2 m/s, root 1.5, median 4 mm, floor 2 mm, lowest foot
+    point 1.4 cm under it) and need no case of their own: 143_18 keeps its feet on the floor while
+    seated, so its seated frames stand; 141_17 sits on a high stool with its feet 10 cm or more
+    above the clip's floor, past the 8 cm a standing frame allows, so the ground correction
+    bridges its seated frames as it bridges a jump, and these checks leave them out.
     """
     body = bodies[gender]
     for clip_id in cmu.cmu_clips():

@@ -42,7 +42,9 @@ __all__ = [
 CMU_FPS = 30.0
 PREFIX = "cmu:"
 # the categories' order in listings (a category not named here comes after these)
-CATEGORY_ORDER = ("walk", "run", "jump", "turn", "dance", "fight", "reach", "sport", "everyday")
+CATEGORY_ORDER = (
+    "walk", "run", "jump", "turn", "dance", "fight", "reach", "sport", "everyday", "sit",
+)  # fmt: skip
 TSV_COLUMNS = (
     "id", "subject", "trial", "category", "description", "frames", "seconds", "start_s",
     "stop_s", "source_repo", "commit", "path", "blob",
