@@ -1,5 +1,5 @@
 # @package _global_
-# the paper's scale: every shipped CMU clip whole (448 s) on 7 bodies, ~94k T-shirt frames: for a GPU or a cluster
+# the paper's scale: every shipped CMU clip whole (469 s) on 7 bodies, ~99k T-shirt frames: for a GPU or a cluster
 # (python generate.py -m size=paper jobs=64 job='range(0,64)' hydra/launcher=submitit_slurm)
 size:
   name: paper
