@@ -120,8 +120,8 @@ class _Bodies:
     """The dataset's bodies, each built on first use: a job of a split plan builds only the
     bodies its sequences play (an anny body takes seconds to build)."""
 
-    def __init__(self, phenotypes: list, build):
-        self.phenotypes, self._build, self._built = list(phenotypes), build, {}
+    def __init__(self, phenotypes: list, build, built: dict | None = None):
+        self.phenotypes, self._build, self._built = list(phenotypes), build, dict(built or {})
 
     def __len__(self) -> int:
         return len(self.phenotypes)
@@ -179,9 +179,12 @@ class Generator:
             )
         else:
             phenotypes = body_lib.sample_phenotypes(num_bodies, gender=gender, seed=cfg.seed)
-            self.bodies = _Bodies(phenotypes, body_lib.make_body)
-            if phenotypes and phenotypes[0] == body_lib.reference_phenotype(gender):
-                self.bodies._built[0] = self.reference_body  # body 0 is the reference: built once
+            # body 0 is the reference body: built once
+            first_is_ref = bool(phenotypes) and phenotypes[0] == body_lib.reference_phenotype(
+                gender
+            )
+            built = {0: self.reference_body} if first_is_ref else None
+            self.bodies = _Bodies(phenotypes, body_lib.make_body, built)
         self._rest_starts: dict[int, np.ndarray] = {}
         # the GfG reference: the template hanging on the reference body at rest (body 0 is the
         # reference body unless a user body replaces the sampled ones), in its root frame

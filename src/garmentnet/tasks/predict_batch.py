@@ -23,14 +23,13 @@ from omegaconf import DictConfig
 
 from garmentnet.atomic import atomic_write_json, atomic_write_text
 from garmentnet.errors import GarmentnetError, UserError
-from garmentnet.tasks.predict_outputs import ms_since
+from garmentnet.tasks.predict_outputs import STAGES, ms_since
 
 log = logging.getLogger(__name__)
 
 __all__ = ["IMAGE_SUFFIXES", "list_images", "predict_images"]
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff")
-STAGES = ("segmentation", "preprocessing", "network", "mesh_assembly", "interpenetration", "export")
 
 
 def list_images(spec: str) -> list[Path]:
@@ -55,8 +54,8 @@ def _folder_names(photos: list[Path]) -> list[str]:
 
 def predict_images(cfg: DictConfig, out: Path, load_predictor, predict_photo) -> dict:
     """Predict every photo of ``cfg.images`` into ``out``; returns the summary also written to
-    summary.json. ``load_predictor(cfg)`` loads the checkpoint (once); ``predict_photo(out, predictor, what,
-    photo)`` writes one photo's outputs into ``out`` and returns its summary
+    summary.json. ``load_predictor(cfg)`` loads the checkpoint (once); ``predict_photo(out,
+    predictor, what, photo)`` writes one photo's outputs into ``out`` and returns its summary
     (:mod:`garmentnet.tasks.predict` passes both)."""
     from tqdm import tqdm
 

@@ -19,12 +19,16 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Staging", "ms_since", "summarize", "write_photo", "write_sequence"]
+__all__ = ["STAGES", "Staging", "ms_since", "summarize", "write_photo", "write_sequence"]
 
 
 def ms_since(t0: float) -> float:
     """Milliseconds since ``t0`` (a :func:`time.perf_counter` reading)."""
     return 1e3 * (time.perf_counter() - t0)
+
+
+# the stages of one photo's prediction, in order (predict.json's timings, summary.csv's columns)
+STAGES = ("segmentation", "preprocessing", "network", "mesh_assembly", "interpenetration", "export")
 
 
 class Staging:
@@ -134,14 +138,7 @@ def write_sequence(stage: Staging, cfg, result, frames, masks, fps, body) -> dic
 
 def summarize(cfg, kind, predictor, result, photos, masks, body, fps, timings, started) -> dict:
     """The ``predict.json`` summary: input, checkpoint, mesh, interpenetration and timings."""
-    stages = (
-        "segmentation",
-        "preprocessing",
-        "network",
-        "mesh_assembly",
-        "interpenetration",
-        "export",
-    )
+    stages = STAGES
     n = len(result.vertices)
     ip = result.interpenetration
     return {
