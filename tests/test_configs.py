@@ -33,7 +33,7 @@ def test_twelve_paper_experiments_and_the_baseline():
         "t1_gfb_full_normals", "t2_gfg_full", "t2_gfg_full_silhouette", "t2_gfg_full_normals",
         "t2_gfg_full_normals_2view_concat",
     }  # fmt: skip
-    assert paper | {"t1_gfg_full_channelconcat"} <= set(EXPERIMENTS)
+    assert paper | {"t1_gfg_full_channelconcat", "t1_gfb_full_blend"} <= set(EXPERIMENTS)
     for name in EXPERIMENTS:
         text = (CONF / "experiment" / f"{name}.yaml").read_text()
         assert text.startswith("# @package _global_"), name

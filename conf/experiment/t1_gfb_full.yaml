@@ -1,6 +1,8 @@
 # @package _global_
-# Table 1 (T-shirt): GfB-MSE, full space, frontal view
+# Table 1 (T-shirt): GfB-MSE, full space, frontal view, as the paper defines it: offsets from
+# each garment vertex's closest body vertex of the same frame (this project's variant, a fixed
+# blend of body anchors: t1_gfb_full_blend)
 defaults:
-  - override /representation: gfb_blend   # the paper's per-frame closest vertex: t1_gfb_full_closest
+  - override /representation: gfb
 
 experiment_name: t1_gfb_full

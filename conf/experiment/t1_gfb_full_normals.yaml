@@ -1,7 +1,7 @@
 # @package _global_
-# Table 1 (T-shirt): GfB-MSE+normals, full space, frontal view
+# Table 1 (T-shirt): GfB-MSE+normals, full space, frontal view, the paper's closest-vertex anchor
 defaults:
-  - override /representation: gfb_blend   # the paper's per-frame closest vertex: t1_gfb_full_closest
+  - override /representation: gfb
   - override /loss: normals
 
 experiment_name: t1_gfb_full_normals

@@ -26,7 +26,7 @@ def row(experiment, mse, ncs=0.8, std=100.0, n=100, garment="tshirt"):
     [
         (1000.0, 1100.0, "holds"),
         (1100.0, 1000.0, "does not hold"),
-        (1000.0, 1020.0, "inconclusive"),
+        (1000.0, 1020.0, "undecided"),
     ],
 )
 def test_compare_mse_two_standard_errors(mse_a, mse_b, verdict):
@@ -81,7 +81,7 @@ def test_paired_comparison_sees_a_small_consistent_gain():
     ]
     b_s = [{"index": i, "sequence": i // 6, "mse_mm2": v, "ncs": 0.5} for i, v in enumerate(base)]
     a, b = row("a", base.mean() - 5.0, std=1000.0, n=60), row("b", base.mean(), std=1000.0, n=60)
-    assert compare(a, b, "mse")["verdict"] == "inconclusive"
+    assert compare(a, b, "mse")["verdict"] == "undecided"
     paired = compare(a, b, "mse", (a_s, b_s))
     assert paired["verdict"] == "holds" and paired["se_method"].startswith("paired")
 
@@ -110,10 +110,55 @@ def test_a_gain_smaller_than_the_papers_does_not_hold(ncs_normals, verdict):
     assert res["paper_ruled_out"] == (ncs_normals == 0.8010)
 
 
-def test_without_paper_numbers_a_small_difference_stays_inconclusive():
+def test_without_paper_numbers_a_small_difference_stays_undecided():
+    # one anchor per vertex is not a paper row: no paper gain to rule out
+    a = paper_row("c", 0.801, "mse+normals") | {"representation": "gfb_fixed"}
+    res = compare(a, paper_row("m", 0.8, "mse") | {"representation": "gfb_fixed"}, "ncs")
+    assert res["paper"] is None and res["verdict"] == "undecided"
+
+
+def test_the_paper_gain_is_expected_of_another_head_too():
     a, b = paper_row("c", 0.801, "mse+normals") | {"head": "lowrank"}, paper_row("m", 0.8, "mse")
-    res = compare(a, b, "ncs")
-    assert res["paper"] is None and res["verdict"] == "inconclusive"
+    assert compare(a, b, "ncs")["paper"] == (0.916, 0.906)
+
+
+def test_seed_variance_widens_the_standard_error_and_can_undecide():
+    a, b = row("a", 1000.0), row("b", 1100.0)  # 7 standard errors apart on the test set alone
+    assert compare(a, b, "mse")["verdict"] == "holds"
+    noisy = compare(a | {"mse_seed_var": 50.0**2, "seeds": 3}, b | {"mse_seed_var": 50.0**2}, "mse")
+    assert noisy["standard_error"] == pytest.approx(math.sqrt(200.0 + 2 * 50.0**2))
+    assert noisy["se_seeds"] == pytest.approx(math.sqrt(2) * 50.0)
+    assert noisy["verdict"] == "undecided" and "seed-to-seed" in noisy["se_method"]
+
+
+def test_to_resolve_names_sequences_seeds_or_both():
+    from garmentnet.eval.conclusions import to_resolve
+
+    # threshold (gain 10, no paper) 5 -> variance 25 to reach
+    only_sequences = to_resolve(10.0, 40.0, 0.0, 20, 3, None)
+    assert only_sequences["sequences"] == math.ceil(20 * 40 / 25) and only_sequences["seeds"] is None
+    seeds = to_resolve(10.0, 5.0, 40.0, 20, 3, None)
+    assert seeds["seeds"] == math.ceil(3 * 40 / 20) and seeds["sequences"] is None
+    both = to_resolve(10.0, 30.0, 30.0, 20, 3, None)
+    assert both["sequences"] is None and both["seeds"] is None
+    assert both["scale"] == pytest.approx(60 / 25)
+
+
+def test_check_all_compares_rows_of_the_shared_head_and_named_heads():
+    rows = [
+        row("t1_gfg_full", 1000.0) | {"head": "lowrank", "seeds": 3},
+        row("t1_gfg_full", 1400.0) | {"head": "flatten", "seeds": 1},
+        row("t1_gfg_full_silhouette", 1200.0) | {"head": "lowrank", "seeds": 3},
+        row("t1_gfg_pca", 1300.0) | {"head": "flatten", "seeds": 3},
+    ]
+    out = check_all(rows)["by_key"]
+    silhouette = out["rgb_vs_silhouette"]["results"][0]
+    assert silhouette["a"]["head"] == "lowrank" and silhouette["b"]["mse_mean"] == 1200.0
+    # PCA has its own head: the seeded full row, not the one-seed flatten row sharing its name
+    pca = out["full_vs_pca"]["results"][0]
+    assert (pca["a"]["head"], pca["b"]["head"]) == ("lowrank", "flatten")
+    compact = out["compact_head"]["results"][0]
+    assert (compact["a"]["head"], compact["b"]["head"]) == ("lowrank", "flatten")
 
 
 def test_sequences_to_resolve_is_the_power_estimate():
@@ -128,7 +173,7 @@ def test_sequences_to_resolve_is_the_power_estimate():
     assert sequences_to_resolve(5.0, 10.0, 1, None) is None  # no clusters
 
 
-def test_an_inconclusive_paired_comparison_says_what_would_resolve_it():
+def test_an_undecided_paired_comparison_says_what_would_resolve_it():
     rng = np.random.default_rng(1)
     diffs = rng.normal(3.0, 40.0, 40)  # a gain of ~3 mm² in noise of 40 over 10 sequences
     a_s = [{"index": i, "sequence": i // 4, "mse_mm2": 1000.0 - d, "ncs": 0.5}
@@ -136,7 +181,7 @@ def test_an_inconclusive_paired_comparison_says_what_would_resolve_it():
     b_s = [{"index": i, "sequence": i // 4, "mse_mm2": 1000.0, "ncs": 0.5} for i in range(40)]
     a, b = row("a", 1000.0 - diffs.mean()), row("b", 1000.0)
     res = compare(a, b, "mse", (a_s, b_s))
-    assert res["verdict"] == "inconclusive" and res["clusters"] == 10
+    assert res["verdict"] == "undecided" and res["clusters"] == 10
     assert res["sequences_to_resolve"] > 10
     assert compare(a, b, "mse")["sequences_to_resolve"] is None  # unpaired: no cluster count
     strong = compare(row("a", 900.0), row("b", 1000.0), "mse")

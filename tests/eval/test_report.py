@@ -4,7 +4,7 @@ from garmentnet.eval.report import _relative_error
 def test_figures_rank_rows_by_their_blind_ratio_not_raw_mse():
     # a GfB row's MSE is measured around the frame's own body: lower by design, not better
     gfg = {"experiment": "t1_gfg_full", "mse_mean": "1139", "baseline_mse": "3500"}
-    gfb_closest = {"experiment": "t1_gfb_full_closest", "mse_mean": "183", "baseline_mse": "305"}
+    gfb_closest = {"experiment": "t1_gfb_full", "mse_mean": "183", "baseline_mse": "305"}
     rows = [gfg, gfb_closest]
     assert min(rows, key=_relative_error) is gfg
     assert max(rows, key=_relative_error) is gfb_closest

@@ -42,15 +42,25 @@ def test_the_rebuild_line_names_the_renders_per_frame():
 
     one, three = "\n".join(rebuild_section("repro")), "\n".join(rebuild_section("repro", 3))
     assert "`make reproduce`" in one and "DRAWS" not in one and "--docs docs\n" in one + "\n"
-    assert "`DRAWS=3 make reproduce`" in three and "synth.rerender --draws 3" in three
-    assert "datasets/tshirt-repro-d3" in three and "--docs docs/d3" in three
+    assert "`DRAWS=3 make reproduce`" in three
+    assert "datasets/tshirt-repro-d3" in three and "--docs docs/results-3-renders" in three
 
 
-def test_the_default_page_points_at_the_three_render_page(tmp_path):
+def test_other_settings_write_to_a_folder_named_for_what_differs():
+    from garmentnet.eval.report_sections import docs_dir
+
+    assert docs_dir() == "docs" and docs_dir(1, "repro", "compact") == "docs"
+    assert docs_dir(3) == "docs/results-3-renders"
+    assert docs_dir(1, "paper") == "docs/results-paper-scale"
+    assert docs_dir(1, "repro", "flatten") == "docs/results-flatten-head"
+
+
+def test_the_default_page_points_at_the_other_settings_pages(tmp_path):
     from garmentnet.eval.report_sections import other_page_section
 
     assert other_page_section(tmp_path, 1) == []  # none written yet
-    (tmp_path / "d3").mkdir()
-    (tmp_path / "d3" / "results.md").write_text("# three renders\n")
-    assert "[d3/results.md](d3/results.md)" in other_page_section(tmp_path, 1)[0]
-    assert other_page_section(tmp_path / "d3", 3) == []  # not from the page itself
+    (tmp_path / "results-3-renders").mkdir()
+    (tmp_path / "results-3-renders" / "results.md").write_text("# three renders\n")
+    link = "[results-3-renders/results.md](results-3-renders/results.md)"
+    assert link in other_page_section(tmp_path, 1)[0]
+    assert other_page_section(tmp_path / "results-3-renders", 3) == []  # not from the page itself

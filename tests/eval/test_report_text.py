@@ -22,11 +22,16 @@ def _result(**extra):
     two_views = next(c for c in CONCLUSIONS if c.key == "two_views").comparisons[0]
     return {"comparison": two_views, "a_mean": 1116.0, "b_mean": 1142.0, "difference": -26.0,
             "z": 0.47, "clusters": 37, "paper": None, "paper_gain": 28.0,
-            "paper_ruled_out": False, "verdict": "inconclusive", "a_mse": 1116.0,
-            "b_mse": 1142.0, **extra}  # fmt: skip
+            "paper_ruled_out": False, "verdict": "undecided", "a_mse": 1116.0,
+            "b_mse": 1142.0, "a": {"head": "lowrank", "seeds": 3},
+            "b": {"head": "lowrank", "seeds": 3}, "seeds": 3, **extra}  # fmt: skip
 
 
-def test_an_inconclusive_line_says_how_many_sequences_would_resolve_it():
+def test_an_undecided_line_says_how_many_sequences_would_resolve_it():
     line = _comparison_line(_result(sequences_to_resolve=677))
-    assert line.endswith("about 677 test sequences would resolve it (37 here)")
-    assert "would resolve" not in _comparison_line(_result(sequences_to_resolve=None))
+    assert line.endswith("about 677 test sequences would decide it (37 sequences and 3 seeds here)")
+    assert "would decide" not in _comparison_line(_result(sequences_to_resolve=None))
+    seeds = _comparison_line(_result(sequences_to_resolve=None, seeds_to_resolve=9))
+    assert "about 9 seeds per row would decide it" in seeds
+    both = _comparison_line(_result(sequences_to_resolve=None, scale_to_resolve=2.5))
+    assert "about 93 test sequences and 8 seeds together would decide it" in both

@@ -30,12 +30,12 @@ def test_labels_match_the_paper_rows():
         row(loss="mse+normals"),
         row(loss="mse+normals_exp"),
         row(loss="mse+normals", views="front+back", model="late_fusion_max"),
-        row(representation="gfb_blend"),
-        row(representation="gfb_blend", loss="mse+normals"),
+        row(representation="gfb"),
+        row(representation="gfb", loss="mse+normals"),
     ]
     assert [row_label(r) for r in t1] == PAPER_ROWS["tshirt"]
-    # the paper's per-frame closest anchor is a row of its own, never the GfB paper slot
-    assert row_label(row(representation="gfb")) == "GfB(closest)-MSE full frontal"
+    # the paper's GfB is the per-frame closest anchor; this project's anchors are rows of their own
+    assert row_label(row(representation="gfb_blend")) == "GfB(blend)-MSE full frontal"
     assert row_label(row(representation="gfb_fixed")) == "GfB(one anchor)-MSE full frontal"
     assert (
         row_label(row(loss="mse+normals", views="front+back", model="late_fusion_concat"))

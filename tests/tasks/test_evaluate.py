@@ -129,7 +129,7 @@ def check_report(eval_dir: Path, docs: Path, rows: list[dict]) -> None:
         assert int(mse) == round(float(r["mse_mean"])) and int(std) == round(float(r["mse_std"]))
         assert float(ncs) == round(float(r["ncs_mean"]), 3)
     verdicts = re.findall(
-        r"^- \*\*.+: (holds|does not hold|inconclusive|mixed|holds in part|does not hold in part)\.\*\*$",
+        r"^- \*\*.+: (holds|does not hold|undecided|mixed|holds in part|does not hold in part)\.\*\*$",
         md,
         re.M,
     )

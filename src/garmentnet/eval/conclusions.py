@@ -7,21 +7,32 @@ standard error clustered by sequence (frames of one sequence are 1/30 s apart an
 independent; the CR1 estimator ``S/(S−1) · Σ_s (Σ_{i∈s} (d_i − d̄))² / n²`` over S sequences).
 Without per-sample values it falls back to the unpaired ``sqrt(std_a²/n_a + std_b²/n_b)``.
 
+Rows trained with several seeds arrive pooled (:mod:`garmentnet.eval.seeds`): per-sample values
+averaged over seeds, and each row's ``mse_seed_var`` / ``ncs_seed_var``, the variance of its
+seed mean. The standard error of a comparison is ``sqrt(SE_sequences² + var_a + var_b)``: the
+test-sequence clustering and the seed-to-seed training noise of both rows.
+
 - ``holds``: the expected one is better by more than two standard errors;
 - ``does not hold``: it is worse by more than two standard errors, or the paper's own effect is
   ruled out: the difference is within two standard errors of zero, and the paper's gain
   (from its Tables 1 and 2: relative for MSE, since the datasets' scales differ; absolute for
-  NCS) lies more than two standard errors beyond it (``paper_ruled_out``). A claim whose effect
-  is measured to be smaller than the paper's, and too small to tell from zero, does not hold here;
-- ``inconclusive``: otherwise (the interval holds both zero and the paper's gain, or the paper
+  NCS) lies more than two standard errors beyond it (``paper_ruled_out``): decided, and smaller
+  than the paper's by at least that margin;
+- ``undecided``: otherwise (the interval holds both zero and the paper's gain, or the paper
   has no such gain to test). ``sequences_to_resolve`` then says how many test sequences would
-  give a verdict if the difference and its per-sequence spread stayed as measured (the clustered
-  standard error falls as one over the square root of the sequence count): a power estimate that
-  tells a test set that is too small from an effect that is not there.
+  give a verdict at the seeds trained, ``seeds_to_resolve`` how many seeds per row at the test
+  sequences there are, if the difference and both spreads stayed as measured (the clustered
+  part of the variance falls as one over the sequence count, the seed part as one over the seed
+  count); where neither alone would do, both grow by one factor (``scale_to_resolve``). A power
+  estimate: it tells a test set or a seed count that is too small from an effect that is not
+  there.
 
-A conclusion's verdict is ``holds`` / ``does not hold`` / ``inconclusive`` when all its
+A conclusion's verdict is ``holds`` / ``does not hold`` / ``undecided`` when all its
 comparisons agree, ``mixed`` when some hold and some do not, else ``holds in part`` or
-``does not hold in part`` (the rest inconclusive).
+``does not hold in part`` (the rest undecided). A comparison names its rows by experiment;
+where an experiment was trained with several heads, the pair with the most seeds is compared
+(the fewer of the two counts first; a shared head breaks ties), so a conclusion rests on the
+seeded rows; a comparison may also name the heads, as the compact-head one does.
 """
 
 from __future__ import annotations
@@ -48,6 +59,7 @@ class Comparison:
     expected_better: str  # experiment name
     other: str
     metric: str  # "mse" (lower is better) or "ncs" (higher is better)
+    heads: tuple[str, str] | None = None  # (expected_better's, other's) head; None: shared
 
 
 @dataclass(frozen=True)
@@ -57,8 +69,8 @@ class Conclusion:
     comparisons: tuple[Comparison, ...]
 
 
-def _c(garment, better, other, metric="mse"):
-    return Comparison(garment, better, other, metric)
+def _c(garment, better, other, metric="mse", heads=None):
+    return Comparison(garment, better, other, metric, heads)
 
 
 CONCLUSIONS = (
@@ -109,7 +121,7 @@ CONCLUSIONS = (
     Conclusion(
         "compact_head",
         "Beyond the paper: the compact low-rank head beats the flatten head (lower MSE) at ~1/25 of its size",
-        (_c("tshirt", "t1_gfg_full_compact", "t1_gfg_full"),),
+        (_c("tshirt", "t1_gfg_full", "t1_gfg_full", heads=("lowrank", "flatten")),),
     ),
 )
 
@@ -139,11 +151,10 @@ def paired_standard_error(a: list[dict], b: list[dict], metric: str) -> tuple[fl
 
 def paper_means(a: dict, b: dict, metric: str) -> tuple[float, float] | None:
     """The paper's mean ``metric`` for rows ``a`` and ``b`` (its Tables 1 and 2), or None when
-    it has no number for either (the paper's numbers are its flatten head's)."""
+    it has no number for either. The paper's rows are its flatten head's; the gain between two
+    of them is what the same comparison is expected to show with another head too."""
 
     def paper(row):
-        if row.get("head", "flatten") != "flatten":
-            return None
         hit = PAPER_NUMBERS.get(str(row.get("garment")), {}).get(row_label(row))
         return None if hit is None else hit[0 if metric == "mse" else 1][0]
 
@@ -164,31 +175,59 @@ def paper_gain(paper: tuple[float, float] | None, b_mean: float, metric: str) ->
 def sequences_to_resolve(
     gain: float, se: float, clusters: int, expected: float | None
 ) -> int | None:
-    """Test sequences at which an inconclusive paired comparison would get a verdict, if its
-    ``gain`` and per-sequence spread stayed as measured: the rule above gives one once the
-    standard error is under ``max(|gain|, expected − gain) / 2``. None without clusters or when
-    nothing short of an exact tie would do."""
-    threshold = max(abs(gain), (expected - gain) if expected is not None else 0.0) / 2
-    if clusters < 2 or se <= 0 or threshold <= 0:
-        return None
-    return math.ceil(clusters * (se / threshold) ** 2)
+    """Test sequences at which an undecided paired comparison would get a verdict, if its
+    ``gain`` and per-sequence spread stayed as measured and the standard error were all
+    clustering: the rule above gives one once it is under ``max(|gain|, expected − gain) / 2``.
+    None without clusters or when nothing short of an exact tie would do."""
+    return to_resolve(gain, se**2, 0.0, clusters, 1, expected)["sequences"]
+
+
+def _threshold(gain: float, expected: float | None) -> float:
+    return max(abs(gain), (expected - gain) if expected is not None else 0.0) / 2
+
+
+def to_resolve(
+    gain: float, var_sequences: float, var_seeds: float, clusters: int, seeds: int,
+    expected: float | None,
+) -> dict:  # fmt: skip
+    """What would decide an undecided comparison (see the module docstring): ``sequences`` at
+    these seeds, ``seeds`` per row at these sequences, else ``scale``: both times that factor.
+    Each None where it cannot do it alone (or nothing short of a tie would)."""
+    t2 = _threshold(gain, expected) ** 2
+    out = {"sequences": None, "seeds": None, "scale": None}
+    if t2 <= 0 or clusters < 2 or var_sequences + var_seeds <= 0:
+        return out
+    if var_seeds < t2 and var_sequences > 0:
+        out["sequences"] = math.ceil(clusters * var_sequences / (t2 - var_seeds))
+    if var_sequences < t2 and var_seeds > 0:
+        out["seeds"] = math.ceil(seeds * var_seeds / (t2 - var_sequences))
+    out["scale"] = (var_sequences + var_seeds) / t2
+    return out
 
 
 def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = None) -> dict:
     """``a`` expected better than ``b`` on ``metric``: the numbers and the verdict.
-    ``samples``: both rows' per-sample dicts (index, sequence, mse_mm2, ncs) for the paired test."""
+    ``samples``: both rows' per-sample dicts (index, sequence, mse_mm2, ncs) for the paired test;
+    ``a`` / ``b`` may carry ``{metric}_seed_var`` (the variance of their seed mean)."""
     ma, mb = a[f"{metric}_mean"], b[f"{metric}_mean"]
     paired = paired_standard_error(*samples, metric) if samples else None
     if paired is not None:
-        se, clusters = paired
+        se_sequences, clusters = paired
         method = f"paired, clustered by sequence ({clusters} sequences)"
     else:
         clusters = 0
-        se = math.sqrt(
+        se_sequences = math.sqrt(
             a[f"{metric}_std"] ** 2 / max(a["n_test"], 1)
             + b[f"{metric}_std"] ** 2 / max(b["n_test"], 1)
         )
         method = "unpaired"
+    var_seeds = float(a.get(f"{metric}_seed_var", 0.0)) + float(b.get(f"{metric}_seed_var", 0.0))
+    seeds = min(int(a.get("seeds", 1)), int(b.get("seeds", 1)))
+    if var_seeds > 0:
+        method += (
+            f", with the seed-to-seed variance ({a.get('seeds', 1)} and {b.get('seeds', 1)} seeds)"
+        )
+    se = math.sqrt(se_sequences**2 + var_seeds)
     gain = (mb - ma) if metric == "mse" else (ma - mb)  # > 0: the expected one is better
     paper = paper_means(a, b, metric)
     expected = paper_gain(paper, mb, metric)
@@ -198,10 +237,10 @@ def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = N
     elif gain < -2 * se or ruled_out:
         verdict = "does not hold"
     else:
-        verdict = "inconclusive"
-    needed = None
-    if verdict == "inconclusive" and paired is not None:
-        needed = sequences_to_resolve(gain, se, clusters, expected)
+        verdict = "undecided"
+    needed = {"sequences": None, "seeds": None, "scale": None}
+    if verdict == "undecided" and paired is not None:
+        needed = to_resolve(gain, se_sequences**2, var_seeds, clusters, seeds, expected)
     return {
         "paper": paper,
         "paper_gain": expected,
@@ -211,11 +250,16 @@ def compare(a: dict, b: dict, metric: str, samples: tuple[list, list] | None = N
         "difference": ma - mb,
         "ratio": ma / mb if mb else float("nan"),
         "standard_error": se,
+        "se_sequences": se_sequences,
+        "se_seeds": math.sqrt(var_seeds),
         "se_method": method,
         "clusters": clusters,
+        "seeds": seeds,
         "z": gain / se if se > 0 else float("inf") * (1 if gain > 0 else -1 if gain < 0 else 0),
         "verdict": verdict,
-        "sequences_to_resolve": needed,
+        "sequences_to_resolve": needed["sequences"],
+        "seeds_to_resolve": needed["seeds"],
+        "scale_to_resolve": needed["scale"],
         "a_mse": a["mse_mean"],
         "b_mse": b["mse_mean"],
     }
@@ -231,28 +275,49 @@ def _combine(verdicts: list[str]) -> str:
     if "holds" in verdicts and "does not hold" in verdicts:
         return "mixed"
     if "holds" in verdicts:
-        return "holds in part"  # the others inconclusive
+        return "holds in part"  # the others undecided
     if "does not hold" in verdicts:
         return "does not hold in part"
-    return "inconclusive"
+    return "undecided"
+
+
+def _resolve(index: dict, c: Comparison) -> tuple[dict | None, dict | None]:
+    """The two rows of comparison ``c``: the named heads, else the pair of heads whose rows have
+    the most seeds (the fewer of the two counts first), a shared head breaking ties."""
+    ra, rb = index.get((c.garment, c.expected_better), {}), index.get((c.garment, c.other), {})
+    if c.heads is not None:
+        return ra.get(c.heads[0]), rb.get(c.heads[1])
+    if not ra or not rb:
+        return None, None
+
+    def rank(pair):
+        (ha, a), (hb, b) = pair
+        sa, sb = int(a.get("seeds", 1)), int(b.get("seeds", 1))
+        return (min(sa, sb), ha == hb, sa + sb, ha, hb)
+
+    (_, a), (_, b) = max(((x, y) for x in sorted(ra.items()) for y in sorted(rb.items())), key=rank)
+    return a, b
 
 
 def check_all(rows: list[dict], samples: list[dict] | None = None) -> dict:
-    """Every conclusion on one split's rows (and their per-sample values, if given) ->
-    ``{"by_key": {key: {...}}, "rows": [flat dicts]}``."""
-    index = {(r["garment"], r["experiment"]): r for r in rows}
+    """Every conclusion on one split's rows (pooled over seeds: :mod:`garmentnet.eval.seeds`)
+    and their per-sample values, if given -> ``{"by_key": {key: {...}}, "rows": [flat dicts]}``."""
+    index = defaultdict(dict)
+    for r in rows:
+        index[(r["garment"], r["experiment"])][str(r.get("head") or "")] = r
     per = defaultdict(list)
     for s in samples or []:
-        per[(s["garment"], s["experiment"])].append(s)
+        per[(s["garment"], s["experiment"], str(s.get("head") or ""))].append(s)
     split = rows[0].get("split", "") if rows else ""
     by_key, flat = {}, []
     for conclusion in CONCLUSIONS:
         results = []
         for c in conclusion.comparisons:
-            a, b = index.get((c.garment, c.expected_better)), index.get((c.garment, c.other))
+            a, b = _resolve(index, c)
             if a is None or b is None:
                 continue
-            pair = (per[(c.garment, c.expected_better)], per[(c.garment, c.other)])
+            pair = tuple(per[(r["garment"], r["experiment"], str(r.get("head") or ""))]
+                         for r in (a, b))  # fmt: skip
             res = {"comparison": c, "a": a, "b": b,
                    **compare(a, b, c.metric, pair if all(pair) else None)}  # fmt: skip
             results.append(res)
@@ -263,15 +328,21 @@ def check_all(rows: list[dict], samples: list[dict] | None = None) -> dict:
                     "garment": c.garment,
                     "expected_better": c.expected_better,
                     "other": c.other,
+                    "a_head": a.get("head", ""),
+                    "b_head": b.get("head", ""),
+                    "a_seeds": a.get("seeds", 1),
+                    "b_seeds": b.get("seeds", 1),
                     "metric": c.metric,
                     **{k: res[k] for k in ("a_mean", "b_mean", "difference", "ratio")},
-                    "standard_error": res["standard_error"],
+                    **{k: res[k] for k in ("standard_error", "se_sequences", "se_seeds")},
                     "se_method": res["se_method"],
                     "z": res["z"],
                     "verdict": res["verdict"],
                     "paper_gain": res["paper_gain"],
                     "paper_ruled_out": res["paper_ruled_out"],
                     "sequences_to_resolve": res["sequences_to_resolve"],
+                    "seeds_to_resolve": res["seeds_to_resolve"],
+                    "scale_to_resolve": res["scale_to_resolve"],
                     "a_mse": res["a_mse"],
                     "b_mse": res["b_mse"],
                 }

@@ -14,8 +14,8 @@ from pathlib import Path
 __all__ = ["MAIN_ROWS", "learning_curves_figure", "read_curves"]
 
 MAIN_ROWS = {
-    "tshirt": ("t1_gfg_full", "t1_gfg_full_compact", "t1_gfb_full"),
-    "dress": ("t2_gfg_full",),
+    "tshirt": ("t1_gfg_full", "t1_gfg_full_compact", "t1_gfb_full", "t1_gfb_full_compact"),
+    "dress": ("t2_gfg_full", "t2_gfg_full_compact"),
 }
 TAGS = ("val/mse_mm2", "val/ncs")
 
@@ -37,20 +37,28 @@ def _run_names(run: Path) -> tuple[str, str]:
     config = run / ".hydra" / "config.yaml"
     if config.is_file():
         cfg = yaml.safe_load(config.read_text()) or {}
-        return str(cfg.get("data", {}).get("split", "random")), str(cfg.get("experiment_name"))
+        return str(cfg.get("data", {}).get("split", "random")), curve_name(
+            str(cfg.get("experiment_name")), str((cfg.get("model") or {}).get("head", ""))
+        )
     name = run.name.split("_", 1)[1] if run.name[:1].isdigit() and "_" in run.name else run.name
     return run.parents[1].name, name
 
 
+def curve_name(experiment: str, head: str) -> str:
+    """A run's name in :data:`MAIN_ROWS`: ``X`` trained with the low-rank head is ``X_compact``."""
+    compact = head == "lowrank" and not experiment.endswith("_compact")
+    return f"{experiment}_compact" if compact else experiment
+
+
 def read_curves(train_dir: str | Path) -> dict[tuple[str, str], dict]:
     """``{(split, experiment): {"val/mse_mm2": [(step, value)], "val/ncs": [...]}}`` for every
-    run under ``train_dir`` with TensorBoard events (runs in sorted order; a later run of the
-    same split and experiment replaces an earlier one)."""
+    run under ``train_dir`` with TensorBoard events (runs in sorted order; of several runs of
+    the same split and experiment, e.g. seeds ``_s1``, ``_s2``, the first is kept)."""
     out = {}
     for events in sorted(Path(train_dir).rglob("tensorboard")):
         curves = _scalars(events)
         if curves:
-            out[_run_names(events.parent)] = curves
+            out.setdefault(_run_names(events.parent), curves)
     return out
 
 

@@ -31,6 +31,8 @@ import numpy as np
 from garmentnet.atomic import atomic_write_text, copy_atomic
 from garmentnet.eval.conclusions import check_all
 from garmentnet.eval.figures import draw_mesh, save_figure
+from garmentnet.eval.report_run import read_run
+from garmentnet.eval.seeds import pool_rows, pool_samples
 from garmentnet.eval.tables import below_baselines, row_label
 
 SPLITS = ("random", "sequence")
@@ -46,11 +48,11 @@ def load_split(eval_dir: Path, split: str) -> list[dict]:
         raise FileNotFoundError(f"{csv_path}: no such file (run evaluate.py for the {split} split)")
     with open(csv_path, newline="") as f:
         rows = list(csv.DictReader(f))
-    details = {}
+    details = []  # results.json lists the checkpoints in results.csv's order
     json_path = eval_dir / split / "results.json"
     if json_path.is_file():
-        details = {r["experiment"]: r.get("details") for r in json.loads(json_path.read_text())}
-    for r in rows:
+        details = [r.get("details") for r in json.loads(json_path.read_text())]
+    for i, r in enumerate(rows):
         numeric = ("mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "baseline_ncs",
                    "knn_mse", "knn_ncs", "knn_k", "size_mb")  # fmt: skip
         for key in numeric:
@@ -58,10 +60,8 @@ def load_split(eval_dir: Path, split: str) -> list[dict]:
         for key in ("n_train", "n_test", "params"):
             r[key] = int(float(r[key])) if r.get(key) not in (None, "") else 0
         r["draws"] = int(float(r["draws"])) if r.get("draws") not in (None, "") else 1
-        r["label"] = row_label(r)
-        if r.get("head") not in ("flatten", "", None):  # not the paper's model: say which head
-            r["label"] += f", {r['head']} head"
-        r["details"] = details.get(r["experiment"])
+        r["label"] = row_label(r)  # the paper's name; the head is a column of its own
+        r["details"] = details[i] if i < len(details) else None
     return rows
 
 
@@ -178,11 +178,12 @@ def _plt():
 
 def curves_figure(train_dir: Path | None, splits: dict, out: Path) -> Path | None:
     """The main rows' validation curves (:mod:`garmentnet.eval.learning_curves`), or None."""
-    from garmentnet.eval.learning_curves import learning_curves_figure, read_curves
+    from garmentnet.eval.learning_curves import curve_name, learning_curves_figure, read_curves
 
     if train_dir is None or not Path(train_dir).is_dir():
         return None
-    blind = {(s, r["experiment"]): r["baseline_mse"] for s, rows in splits.items() for r in rows}
+    blind = {(s, curve_name(r["experiment"], str(r.get("head")))): r["baseline_mse"]
+             for s, rows in splits.items() for r in rows}  # fmt: skip
     fig = learning_curves_figure(read_curves(train_dir), blind)
     return None if fig is None else save_figure(fig, out)
 
@@ -201,22 +202,23 @@ def build_report(
     sensitivity: Path | None = None,
     recipe: Path | None = None,
     data_recipe: Path | None = None,
+    run_dir: Path | None = None,
 ) -> Path:
     """``train_dir``: the sweeps' run directories (learning curves); ``sensitivity``: the
     ``sensitivity.json`` of :mod:`garmentnet.eval.sensitivity` (its figure beside it);
     ``recipe``: ``bench/results/recipe.json`` (the recipe's measured curves); ``data_recipe``:
-    ``bench/results/data_recipe.json`` (renders per frame, mirroring, steps, GfB anchors)."""
+    ``bench/results/data_recipe.json`` (renders per frame, mirroring, steps, GfB anchors);
+    ``run_dir``: the run's ``settings.json`` and ``stages.tsv`` (:mod:`garmentnet.eval.report_run`)."""
     from garmentnet.eval import report_text
 
-    splits = {
-        s: load_split(eval_dir, s) for s in SPLITS if (eval_dir / s / "results.csv").is_file()
-    }
+    runs = {s: load_split(eval_dir, s) for s in SPLITS if (eval_dir / s / "results.csv").is_file()}
+    splits = {s: pool_rows(rows) for s, rows in runs.items()}  # one row per configuration
     if "random" not in splits:
         raise FileNotFoundError(f"{eval_dir}/random/results.csv: no such file (run evaluate.py)")
     out = docs / "results"
     figures = out / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    samples = {s: load_per_sample(eval_dir, s) for s in splits}
+    samples = {s: pool_samples(load_per_sample(eval_dir, s)) for s in splits}
     for split in splits:
         copies = {"results.csv": f"{split}.csv", "per_sample.csv": f"{split}_per_sample.csv"}
         for name, target in copies.items():
@@ -242,7 +244,7 @@ def build_report(
     recipe = _read_json(recipe)
     text = report_text.page(splits, checks, figs, docs=docs, size=size, epochs=epochs,
                             sensitivity=stances, recipe=recipe,
-                            data_recipe=_read_json(data_recipe))  # fmt: skip
+                            data_recipe=_read_json(data_recipe), run=read_run(run_dir))  # fmt: skip
     return atomic_write_text(docs / "results.md", text)
 
 
@@ -269,11 +271,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sensitivity", type=Path, help="eval.sensitivity's sensitivity.json")
     parser.add_argument("--recipe", type=Path, help="bench/results/recipe.json (bench_recipe.py)")
     parser.add_argument("--data-recipe", type=Path, help="bench/results/data_recipe.json")
+    parser.add_argument("--run-dir", type=Path, help="the run's settings.json and stages.tsv")
     args = parser.parse_args(argv)
     try:
         path = build_report(args.eval_dir, args.docs, size=args.size, epochs=args.epochs,
                             train_dir=args.train_dir, sensitivity=args.sensitivity,
-                            recipe=args.recipe, data_recipe=args.data_recipe)  # fmt: skip
+                            recipe=args.recipe, data_recipe=args.data_recipe,
+                            run_dir=args.run_dir)  # fmt: skip
     except (FileNotFoundError, KeyError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

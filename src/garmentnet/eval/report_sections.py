@@ -18,91 +18,104 @@ __all__ = [
     "recipe_section", "sensitivity_section", "split_section", "targets_section",
 ]  # fmt: skip
 
-# (split, experiment) -> the largest test MSE / blind MSE that counts as having read the image
-TARGETS = {("random", "t1_gfg_full"): 0.35, ("sequence", "t1_gfg_full"): 0.6}
+# split -> the largest test MSE / blind MSE at which the best single-view GfG full-space T-shirt
+# row (either head) counts as having read its image; its NCS must also beat the blind and k-NN NCS
+TARGETS = {"random": 0.30, "sequence": 0.45}
 
 
-def docs_dir(draws: int) -> str:
-    """Where ``make reproduce`` writes the page: ``docs``, or ``docs/d<draws>`` for the
-    several-render reproduction (so the two pages stand side by side)."""
-    return "docs" if draws <= 1 else f"docs/d{draws}"
+def docs_dir(draws: int = 1, size: str = "repro", head: str | None = None) -> str:
+    """Where ``make reproduce`` writes the page: ``docs`` for the default setting (``SIZE=repro``,
+    one render, the size's own head), else ``docs/results-<what differs>``, e.g.
+    ``docs/results-3-renders`` (as ``scripts/reproduce.sh`` names it)."""
+    default_head = "flatten" if size == "paper" else "compact"
+    differs = [f"{size}-scale"] if size != "repro" else []
+    differs += [f"{draws}-renders"] if draws > 1 else []
+    differs += [f"{head}-head"] if head not in (None, default_head) else []
+    return "docs" if not differs else "docs/results-" + "-".join(differs)
 
 
-def rebuild_section(size: str, draws: int = 1) -> list[str]:
+def rebuild_section(size: str, draws: int = 1, head: str | None = None) -> list[str]:
     """The page's title and the commands that rebuild it."""
     env = f"DRAWS={draws} " if draws > 1 else ""
     sfx = f"-d{draws}" if draws > 1 else ""
-    renders = (
-        f" (`DRAWS={draws}`: each simulated frame rendered {draws} times, the `-d{draws}` datasets "
-        f"re-rendered from the one-render ones by `synth.rerender --draws {draws}`; about three "
-        "times the default's training, ~6 h on the 2-core CPU, resumable run by run, or minutes "
-        "on a GPU with `TRAINER=gpu`; the default, one render per frame, fits 3 h)"
-        if draws > 1 else ""
-    )  # fmt: skip
+    run = f"logs/reproduce/{size}{sfx}"
+    compact = (head or ("flatten" if size == "paper" else "compact")) == "compact"
+    heads = (
+        "model.head=lowrank   # HEAD=compact: the compact head; t1_gfg_full also with the "
+        "paper's flatten head, the PCA rows with their own"
+        if compact
+        else "# HEAD=flatten: every row with the paper's flatten head"
+    )
     return [
         "# DeepGarment's Tables 1 and 2, reproduced on generated data",
         "",
         "<!-- written by garmentnet.eval.report; do not edit by hand -->",
         "",
         f"Rebuild this page, its CSVs and figures from nothing: `{env}make reproduce` (or "
-        f"`{env}SIZE={size} bash scripts/reproduce.sh`){renders}. That runs, in order:",
+        f"`{env}SIZE={size} bash scripts/reproduce.sh`). That runs, in order:",
         "",
         "```",
-        f"python generate.py -m garment=tshirt size={size} out_dir=datasets/tshirt-{size}{sfx} \\",
-        "    jobs=2 job='range(0,2)' hydra/launcher=joblib   # the shipped CMU clips",
-        f"python generate.py -m garment=dress size={size}_dress out_dir=datasets/dress-{size}{sfx} ...   # same flags",
-        f"python train.py -m experiment='glob(t1_*)' data.root=datasets/tshirt-{size}{sfx} data.split=SPLIT \\",
-        "    trainer.max_epochs=EPOCHS callbacks=best_weights            # SPLIT = random, sequence",
-        f"python train.py -m experiment='glob(t2_*)' data.root=datasets/dress-{size}{sfx} data.split=SPLIT ...",
-        f"python evaluate.py ckpt_glob='logs/reproduce/{size}{sfx}/train/SPLIT/**/best.ckpt' \\",
-        f"    out_dir=logs/reproduce/{size}{sfx}/eval/SPLIT samples=4",
-        f"python -m garmentnet.eval.report --eval-dir logs/reproduce/{size}{sfx}/eval --docs {docs_dir(draws)}",
+        f"python generate.py garment=tshirt size={size} out_dir=datasets/tshirt-{size}{sfx} "
+        "jobs=2 job=J ...   # J = 0, 1: two processes",
+        f"python generate.py garment=dress size={size}_dress out_dir=datasets/dress-{size}{sfx} ...",
+        "python train.py -m experiment='glob(t1_*)' seed=1,2,3 data.seed=42 data.split=SPLIT \\",
+        f"    data.root=datasets/tshirt-{size}{sfx} trainer.max_epochs=EPOCHS callbacks=best_weights \\",
+        f"    {heads}",
+        f"python train.py -m experiment='glob(t2_*)' data.root=datasets/dress-{size}{sfx} ...",
+        f"python evaluate.py ckpt_glob='{run}/train/SPLIT/**/best.ckpt' out_dir={run}/eval/SPLIT samples=4",
+        f"python -m garmentnet.eval.report --eval-dir {run}/eval --run-dir {run} "
+        f"--docs {docs_dir(draws, size, head)}",
         "```",
         "",
-        "The exact flags are in `scripts/reproduce.sh`. Every number below is in "
-        "`results/random.csv` or `results/sequence.csv` (written by `evaluate.py`, copied "
-        "unchanged) or, for differences, `results/comparisons.csv`.",
+        "SPLIT is `random` and `sequence`; on the sequence split the rows train with the first "
+        "seed and the main rows with all. The exact flags are in `scripts/reproduce.sh`. Every "
+        "number below is in `results/random.csv` or `results/sequence.csv` (written by "
+        "`evaluate.py`, one line a checkpoint, copied unchanged) or, for differences, "
+        "`results/comparisons.csv`.",
         "",
     ]
 
 
 def other_page_section(docs: Path, draws: int) -> list[str]:
-    """A pointer from the default page to the three-render page (``DRAWS=3``), when it exists."""
-    other = docs / "d3" / "results.md"  # docs_dir(3), seen from docs_dir(1)
-    if draws > 1 or not other.is_file():
+    """From the canonical page, pointers to the pages of other settings
+    (``docs/results-*/results.md``) that exist."""
+    if docs.name.startswith("results-"):
         return []
-    rel = os.path.relpath(other, docs)
-    return [
-        "The same tables with three renders per simulated frame (`DRAWS=3 make reproduce`, about "
-        f"three times the training): [{rel}]({rel}).",
-        "",
-    ]
+    others = sorted(docs.glob("results-*/results.md"))
+    if not others:
+        return []
+    links = ", ".join(f"[{os.path.relpath(o, docs)}]({os.path.relpath(o, docs)})" for o in others)
+    return [f"The same layout for other settings of `scripts/reproduce.sh`: {links}.", ""]
 
 
-def _row(splits: dict, split: str, experiment: str) -> dict | None:
-    return next((r for r in splits.get(split, []) if r["experiment"] == experiment), None)
+def main_row(rows: list[dict]) -> dict | None:
+    """The best single-view GfG full-space T-shirt row (lowest MSE / blind MSE), either head."""
+    mine = [r for r in rows if r["garment"] == "tshirt" and r.get("representation") == "gfg"
+            and r.get("space") == "full" and r.get("views") == "front"
+            and r.get("input") == "rgb" and r.get("loss") == "mse"]  # fmt: skip
+    return min(mine, key=lambda r: r["mse_mean"] / r["baseline_mse"], default=None)
 
 
 def targets_section(splits: dict) -> list[str]:
-    """The paper's main row against the blind baseline: the targets set for this reproduction
-    (MSE ≤ 0.35 × blind on the random split, ≤ 0.6 × on the sequence split, NCS above the
-    blind NCS; the compact head at least as good)."""
+    """The best single-view GfG full-space row against its baselines, per split: MSE at most
+    :data:`TARGETS` × the blind MSE, NCS above the blind and the k-NN NCS."""
     out = [
-        "| split | row | MSE / blind MSE | target | NCS vs blind NCS | met |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| split | row | head (seeds) | MSE / blind MSE | target | NCS vs blind / k-NN NCS | met |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for (split, experiment), limit in TARGETS.items():
-        for name in (experiment, f"{experiment}_compact"):
-            r = _row(splits, split, name)
-            if r is None:
-                continue
-            ratio = r["mse_mean"] / r["baseline_mse"]
-            ncs_ok = r["ncs_mean"] > r["baseline_ncs"]
-            met = ratio <= limit and ncs_ok
-            out.append(
-                f"| {split} | `{name}` | {ratio:.2f} | ≤ {limit} | {r['ncs_mean']:.3f} vs "
-                f"{r['baseline_ncs']:.3f} | {'yes' if met else '**no**'} |"
-            )
+    for split, limit in TARGETS.items():
+        r = main_row(splits.get(split, []))
+        if r is None:
+            out.append(f"| {split} | — | — | — | ≤ {limit} | — | not run |")
+            continue
+        ratio = r["mse_mean"] / r["baseline_mse"]
+        ncs_ok = r["ncs_mean"] > r["baseline_ncs"] and r["ncs_mean"] > r["knn_ncs"]
+        met = ratio <= limit and ncs_ok
+        out.append(
+            f"| {split} | `{r['experiment']}` | {r.get('head')} ({r.get('seeds', 1)}) | "
+            f"{ratio:.2f} | ≤ {limit} | {r['ncs_mean']:.3f} vs {r['baseline_ncs']:.3f} / "
+            f"{r['knn_ncs']:.3f} | {'yes' if met else '**no**'} |"
+        )
     return out
 
 

@@ -11,7 +11,7 @@ import math
 import os
 from pathlib import Path
 
-from garmentnet.eval import report_sections
+from garmentnet.eval import report_run, report_sections
 from garmentnet.eval.report_tables import results_table as _table
 from garmentnet.eval.tables import PAPER_ROWS, TABLES
 
@@ -27,18 +27,40 @@ def _comparison_line(res: dict) -> str:
     c = res["comparison"]
     unit = " mm²" if c.metric == "mse" else ""
     digits = 0 if c.metric == "mse" else 3
+    heads = "" if res["a"].get("head") == res["b"].get("head") else (
+        f" ({res['a'].get('head')} vs {res['b'].get('head')} head)")  # fmt: skip
     line = (
         f"  - {c.garment}: `{c.expected_better}` {res['a_mean']:.{digits}f}{unit} vs `{c.other}` "
-        f"{res['b_mean']:.{digits}f}{unit} ({c.metric.upper()}; difference {res['difference']:+.{digits}f}, "
-        f"{abs(res['z']):.1f} standard errors{_over(res)}){_paper(res, unit, digits)} "
-        f"→ **{res['verdict']}**"
+        f"{res['b_mean']:.{digits}f}{unit}{heads} ({c.metric.upper()}; difference "
+        f"{res['difference']:+.{digits}f}, {abs(res['z']):.1f} standard errors{_over(res)})"
+        f"{_paper(res, unit, digits)} → **{res['verdict']}**"
     )
     if c.metric == "ncs":
         line += f"; MSE {res['a_mse']:.0f} vs {res['b_mse']:.0f} mm² ({res['a_mse'] / res['b_mse'] - 1:+.0%})"
-    if res.get("sequences_to_resolve"):
-        line += (f"; at this difference and spread about {res['sequences_to_resolve']} test "
-                 f"sequences would resolve it ({res['clusters']} here)")  # fmt: skip
-    return line
+    return line + _to_resolve(res)
+
+
+def _to_resolve(res: dict) -> str:
+    """What would decide an undecided comparison: test sequences, seeds, or both."""
+    if res["verdict"] != "undecided":
+        return ""
+    n, s, scale = (
+        res.get("sequences_to_resolve"),
+        res.get("seeds_to_resolve"),
+        res.get("scale_to_resolve"),
+    )
+    here = f"{res['clusters']} sequences and {res.get('seeds', 1)} seeds here"
+    options = []
+    if n:
+        options.append(f"about {n} test sequences")
+    if s:
+        options.append(f"about {s} seeds per row")
+    if options:
+        return f"; at this difference and spread {' or '.join(options)} would decide it ({here})"
+    if scale and scale == scale and math.isfinite(scale):
+        return (f"; at this difference and spread about {math.ceil(res['clusters'] * scale)} test "
+                f"sequences and {math.ceil(res.get('seeds', 1) * scale)} seeds together would decide it ({here})")  # fmt: skip
+    return ""
 
 
 def _paper(res: dict, unit: str, digits: int) -> str:
@@ -77,7 +99,9 @@ def _budget(row: dict, epochs: dict[str, int]) -> str:
 
 
 def _over(res: dict) -> str:
-    return f" over {res['clusters']} test sequences" if res.get("clusters") else ""
+    where = f" over {res['clusters']} test sequences" if res.get("clusters") else ""
+    seeds = f" and {res['a'].get('seeds', 1)} / {res['b'].get('seeds', 1)} seeds" if where else ""
+    return where + seeds
 
 
 def _conclusions(check: dict, epochs: dict[str, int]) -> list[str]:
@@ -96,7 +120,7 @@ def _reason_pca(item, budget: str) -> str:
     if r is None:
         return "not run."
     n = r["b"]["n_train"] // int(r["b"].get("draws", 1) or 1)  # distinct meshes
-    if r["verdict"] == "inconclusive":
+    if r["verdict"] == "undecided":
         return (
             f"the full-space head's mean is lower, but within two standard errors over "
             f"{r.get('clusters') or 'the'} test sequences; trained on {budget}. The PCA basis is "
@@ -109,7 +133,7 @@ def _reason_pca(item, budget: str) -> str:
     if r["verdict"] == "holds":
         return text + "the full-space head, which has no such limit, is better, as in the paper."
     return text + (
-        f"the 159 M-parameter full-space head, trained here on {budget}, is under-trained, "
+        f"the full-space head, trained here on {budget}, is under-trained, "
         "while the PCA head has ~20× fewer outputs to fit: with this little data and training "
         "the low-dimensional target is easier, the opposite of the paper's 100k-sample regime."
     )
@@ -172,9 +196,11 @@ def _reason_gfb(item, budget: str) -> str:
                                "GfG's network learned more from the image; GfB's is close to its baseline.")
         )  # fmt: skip
     return text + (
-        f" Trained on {budget}; our GfB anchors are a fixed blend of the 64 reference-body "
-        "vertices nearest each garment vertex (the paper's anchor is the closest body vertex of "
-        "each frame, a row of its own: GfB(closest))."
+        f" Trained on {budget}. The GfB rows use the paper's anchor, each garment vertex's "
+        "closest body vertex of the same frame; found on the true garment, it tells the model "
+        "where the cloth is, so their blind baseline is low and NCS suffers where the anchor "
+        "switches between neighbouring vertices. This project's variant, a fixed blend of the 64 "
+        "reference-body vertices nearest each garment vertex, is a row of its own: GfB(blend)."
     )
 
 
@@ -216,60 +242,61 @@ def _rel(path: Path | None, docs: Path) -> str | None:
     return None if path is None else os.path.relpath(path, docs)
 
 
-DATA = {
-    "repro": (
-        "T-shirt (Table 1): 7 male anny bodies × 7 motions (walk, run, jump, turn, dance, boxing "
-        "from the built-in library and CMU trial 01_01) × 16 frames (`conf/size/repro.yaml`). "
-        "Dress (Table 2): 1 female body × the same 7 motions × 48 frames in 24-frame sequences "
-        "(`conf/size/repro_dress.yaml`). Both views rendered at 64×64. Sized so that generation, "
-        "every row of both tables on two splits and evaluation fit a 2-core CPU in well under "
-        "2.5 h: every sequence also simulates 24 unrecorded frames, and the flatten head trains "
-        "at 25–40 samples/s there (`bench/results/models.json`)."
-    ),
-    "paper": (
-        "The paper's scale: 7 male bodies (T-shirt) and 1 female body (dress) × the whole "
-        "motions in 120-frame sequences (`conf/size/paper.yaml`, `conf/size/paper_dress.yaml`)."
-    ),
-}
-
-
-def _setup(rnd: list[dict], size: str, n_epochs: dict[str, int]) -> list[str]:
+def _setup(rnd: list[dict], run: dict | None, n_epochs: dict[str, int]) -> list[str]:
     n = {g: next((r for r in rnd if r["garment"] == g), None) for g in PAPER_ROWS}
-    out = ["## Setup", "", f"- **Data.** {DATA.get(size, f'size={size}')}"]
+    steps = {TABLES[g]: _budget(r, n_epochs) for g, r in n.items() if r is not None and n_epochs}
+    out = ["## How this page was made", "", *report_run.setting_section(run, steps)]
     for g, r in n.items():
         if r is not None:
             out.append(
-                f"  - {TABLES[g]}: {r['n_train']} training and {r['n_test']} test samples on the random split."
+                f"- **{TABLES[g]}**: {r['n_train']} training and {r['n_test']} test samples on the random split."
             )
-    if n_epochs:
-        per = "; ".join(
-            f"{TABLES[g]}: {_budget(r, n_epochs)}" for g, r in n.items() if r is not None
-        )
-        out.append(
-            f"- **Training.** Adam (peak lr 10⁻³) on a one-cycle schedule per optimizer step "
-            f"(`conf/scheduler/onecycle.yaml`), batch {n_epochs.get('batch', 64)}, the colour and "
-            f"affine augmentation (`data.augment`), best.ckpt by validation MSE. {per}. "
-            "The paper trained for up to 100 epochs over ~100k samples; what this recipe changes "
-            "and why is under *Training recipe*."
-        )
     return out + [
-        "- **Models.** The paper's: SqueezeNet with the flatten head in full space "
-        f"({_first(rnd, 'params'):,} parameters, {_first(rnd, 'size_mb'):.0f} MB), the PCA head for "
-        "GfG-PCA. Not paper rows: the channel-concat baseline (for the early-fusion conclusion) "
-        "and the compact low-rank head (`t1_gfg_full_compact`, this project's 25 MB full-space head).",
-        "- **MSE** is the mean squared vertex distance in mm²; **NCS** the mean cosine similarity of "
-        "face normals; both mean ± std over the test samples. **Blind baseline MSE** is the error of "
-        "the input-blind prediction, the training mean of the row's target: the mean garment for "
-        "GfG, the mean offset added to the test frame's own body for GfB (which is given the "
-        "body, so its baseline is far lower). A model below it read something from its image "
-        "(ratio < 1); ratios compare across representations, raw MSEs of GfG and GfB do not.",
+        f"- **Recipe**: Adam (peak lr 10⁻³) on a one-cycle schedule per optimizer step "
+        f"(`conf/scheduler/onecycle.yaml`), batch {n_epochs.get('batch', 32)}, the colour and "
+        "affine augmentation (`data.augment`), best.ckpt by validation MSE (5 % of the training "
+        "frames held out). Every run of a row has the same split (`data.seed=42`); `seed` sets "
+        "the initialization and the data order.",
+        "- **Heads**: the paper's SqueezeNet with its flatten head in full space "
+        f"({_first(rnd, 'params'):,} parameters, {_first(rnd, 'size_mb'):.0f} MB) trains at about "
+        "a seventh of the compact low-rank head's speed on a CPU (`bench/results/train.json`), "
+        "so with `HEAD=compact` the ablation rows use the compact head (a 256-d code decoded by "
+        "a basis initialised from the training meshes' PCA, 25 MB) and `t1_gfg_full` is trained "
+        "once more with the flatten head as the paper-faithful row; the PCA rows keep the "
+        "paper's PCA head. The head column says which each row uses.",
+        "- **MSE** is the mean squared vertex distance in mm²; **NCS** the mean cosine similarity "
+        "of face normals. A cell is the mean over seeds ± the seeds' standard deviation (one "
+        "seed: no spread). **Blind baseline MSE** is the error of the input-blind prediction, "
+        "the training mean of the row's target: the mean garment for GfG, the mean offset added "
+        "to the test frame's own body for GfB (which is given the body, so its baseline is far "
+        "lower). **k-NN** predicts the mean target of the k training images nearest in raw "
+        "pixels (k chosen on validation). MSE / blind compares across representations; raw "
+        "MSEs of GfG and GfB do not.",
         "- **The paper's numbers** (its Tables 1 and 2 as printed, mean MSE in mm² / mean NCS) "
-        "stand in each table beside ours. They come from ~100k T-shirt and ~15k dress frames of "
-        "ARCSim cloth after up to 100 epochs on a GPU; ours from a few hundred frames and minutes "
-        "on a CPU, so the values do not compare. The conclusions below compare orderings, which "
-        "is what transfers across datasets.",
+        "stand beside ours. They come from ~100k T-shirt and ~15k dress frames of ARCSim cloth "
+        "after up to 100 epochs on a GPU, so the values do not compare; the conclusions compare "
+        "orderings, which is what transfers across datasets.",
         "",
     ]
+
+
+def _glance(checks: dict) -> list[str]:
+    """Every conclusion's verdict per split, and how many the random split decides."""
+    splits = list(checks)
+    out = [
+        "| conclusion | " + " | ".join(f"{s} split" for s in splits) + " |",
+        "| --- | " + " | ".join("---" for _ in splits) + " |",
+    ]
+    first = checks[splits[0]]["by_key"]
+    for key, item in first.items():
+        cells = [checks[s]["by_key"].get(key, {}).get("verdict", "not run") for s in splits]
+        out.append(f"| {item['conclusion'].claim} | " + " | ".join(cells) + " |")
+    if "random" in checks:
+        verdicts = [v["verdict"] for v in checks["random"]["by_key"].values()]
+        decided = sum(v in ("holds", "does not hold") for v in verdicts)
+        out += ["", f"The random split decides {decided} of the {len(verdicts)} conclusions "
+                "(*holds* or *does not hold* for every comparison of it)."]  # fmt: skip
+    return out
 
 
 def _split_results(
@@ -293,10 +320,14 @@ def _split_results(
         "of the difference; *does not hold* when worse by more than two, or when the difference "
         "is within two standard errors of zero and the paper's own gain (relative for MSE, "
         "absolute for NCS) lies beyond two standard errors of it (the effect is smaller here "
-        "than the paper measured); else *inconclusive*. "
+        "than the paper measured, by at least that margin); else *undecided*, with the test "
+        "sequences or seeds that would decide it at the measured difference and spread. "
         "The difference is paired (every row sees the same test samples, "
         f"`results/{split}_per_sample.csv`) and its standard error is clustered by sequence, "
-        "since frames 1/30 s apart are not independent samples.",
+        "since frames 1/30 s apart are not independent samples; rows trained with several seeds "
+        "are compared as their seed means (per-sample values averaged over seeds), and the "
+        "standard error adds each row's seed-to-seed variance of that mean (a row with one seed "
+        "borrows the relative variance of the rows with several).",
         "",
         *_conclusions(check, n_epochs),
         "",
@@ -344,19 +375,26 @@ def page(
     sensitivity: dict | None = None,
     recipe: dict | None = None,
     data_recipe: dict | None = None,
+    run: dict | None = None,
 ) -> str:
     """The page; ``epochs`` like ``"tshirt=8,dress=16"`` (what the script trained);
     ``sensitivity`` / ``recipe`` / ``data_recipe``: the JSON of the stance check, of
-    ``bench_recipe.py`` and of ``bench_data_recipe.py``."""
+    ``bench_recipe.py`` and of ``bench_data_recipe.py``; ``run``: :func:`report_run.read_run`."""
     n_epochs = parse_epochs(epochs)
     draws = max((int(r.get("draws", 1) or 1) for rows in splits.values() for r in rows), default=1)
-    out = [*report_sections.rebuild_section(size, draws), *_setup(splits["random"], size, n_epochs)]
+    head = (run or {}).get("settings", {}).get("head") or None
+    out = [*report_sections.rebuild_section(size, draws, head),
+           *report_sections.other_page_section(docs, draws),
+           *_setup(splits["random"], run, n_epochs)]  # fmt: skip
     out += [
         "## Does the main row read its image?",
         "",
         *report_sections.targets_section(splits),
         "",
-        *report_sections.other_page_section(docs, draws),
+        "## The paper's conclusions at a glance",
+        "",
+        *_glance(checks),
+        "",
     ]
     for split, rows in splits.items():
         out += _split_results(split, rows, checks[split], n_epochs)

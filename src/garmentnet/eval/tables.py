@@ -35,7 +35,7 @@ __all__ = [
 
 COLUMNS = (
     "experiment", "garment", "representation", "space", "model", "head", "views", "input",
-    "loss", "split", "mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "baseline_ncs",
+    "loss", "split", "seed", "mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "baseline_ncs",
     "knn_mse", "knn_ncs", "knn_k", "learned", "n_train", "draws",
     "n_test", "params", "size_mb", "ms_per_image", "timing_threads", "timing_runtime",
 )  # fmt: skip
@@ -46,12 +46,16 @@ COLUMNS = (
 # frame's own body for GfB. knn_*: the mean target of the knn_k training samples nearest in raw
 # pixels (k chosen on validation; garmentnet.eval.baselines). learned = 1 - mse / baseline_mse.
 # A model must beat both baselines on both metrics to have read anything from its image.
+# seed: the training seed (initialization and data order; the split's own seed is data.seed, the
+# same for every run of a reproduction, so all seeds of a row see the same test samples).
 # n_train / n_test count images; draws: renders per simulated frame (render.draws), so a split
 # holds n_train / draws distinct meshes.
 
 # per_sample.csv: one line per evaluated test sample and checkpoint (the paired comparisons of
 # garmentnet.eval.conclusions use them: every row of a split sees the same samples).
-PER_SAMPLE_COLUMNS = ("experiment", "garment", "split", "index", "sequence", "mse_mm2", "ncs")
+PER_SAMPLE_COLUMNS = (
+    "experiment", "garment", "split", "head", "seed", "index", "sequence", "mse_mm2", "ncs",
+)  # fmt: skip
 
 TABLES = {"tshirt": "Table 1 (T-shirt)", "dress": "Table 2 (Dress)"}
 
@@ -110,14 +114,14 @@ def loss_name(loss_cfg: Mapping) -> str:
 
 def row_label(row: Mapping) -> str:
     """The paper's name for a row, e.g. ``GfG-MSE+normals viewMaxPool two views``."""
-    # gfb_blend is the GfB row as this project trains it (a fixed blend of body anchors, no
-    # seams); gfb, the paper's per-frame closest vertex, and gfb_fixed, one fixed anchor per
-    # vertex, are labelled apart so they never share a slot
+    # gfb is the paper's GfB (each frame's closest body vertex); this project's anchors, a
+    # fixed blend of body vertices and one fixed anchor per vertex, are labelled apart so they
+    # never take the paper's slot
     rep = {
         "gfg": "GfG",
-        "gfb_blend": "GfB",
+        "gfb": "GfB",
+        "gfb_blend": "GfB(blend)",
         "gfb_fixed": "GfB(one anchor)",
-        "gfb": "GfB(closest)",
     }.get(str(row.get("representation")), str(row.get("representation")))
     loss = str(row.get("loss", ""))
     terms = loss.split("+")

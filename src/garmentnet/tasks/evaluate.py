@@ -217,6 +217,7 @@ def _result_row(path, module, splits, idx, mse_t, ncs_t, base, knn, timing, cfg)
         "input": h.input,
         "loss": loss_name(h.loss),
         "split": data.get("split", "random"),
+        "seed": conf.get("seed", ""),
         "mse_mean": float(mse_t.mean()),
         "mse_std": _std(mse_t),
         "ncs_mean": float(ncs_t.mean()),
@@ -283,7 +284,7 @@ def evaluate_checkpoint(path: Path, cfg: DictConfig) -> tuple[dict, np.ndarray, 
     sequence = np.asarray(ds.arrays["sequence"].take(idx)).reshape(-1)
     info["per_sample"] = [
         {"experiment": row["experiment"], "garment": row["garment"], "split": row["split"],
-         "index": int(i), "sequence": int(q), "mse_mm2": float(m), "ncs": float(c)}
+         "head": row["head"], "seed": row["seed"], "index": int(i), "sequence": int(q), "mse_mm2": float(m), "ncs": float(c)}
         for i, q, m, c in zip(idx, sequence, mse_t.tolist(), ncs_t.tolist(), strict=True)
     ]  # fmt: skip
     if n_keep:
