@@ -155,12 +155,13 @@ for stage in "${STAGES[@]}"; do
         run_plan "${plan_a[@]}" "${plan_b[@]}"
       fi
       stamp "training done" ;;
-    evaluate)  # the two splits side by side, one thread each
+    evaluate)  # the two splits side by side, one thread each; latency timed in torch (no ONNX
+      # export per checkpoint: bench/bench_predict.py times what predict.py runs)
       pids=()
       for split in "${SPLITS[@]}"; do
         stamp "evaluating the $split split"
         OMP_NUM_THREADS=1 $PY evaluate.py "ckpt_glob=$OUT/train/$split/**/best.ckpt" \
-          out_dir="$OUT/eval/$split" samples=4 > "$OUT/evaluate-$split.log" 2>&1 &
+          out_dir="$OUT/eval/$split" samples=4 runtime=torch timing_runs=5 > "$OUT/evaluate-$split.log" 2>&1 &
         pids+=($!)
       done
       for i in "${!pids[@]}"; do

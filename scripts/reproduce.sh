@@ -4,17 +4,18 @@
 #
 #   bash scripts/reproduce.sh [STAGE ...]     stages: generate train evaluate sensitivity report
 #                                             (default: all)
-#   SIZE=repro  (default) 2-core CPU: the two datasets on the shipped CMU clips (the generator's
-#               summary gives their time); training 30 runs, the two
-#               splits side by side (TRAIN_JOBS=2, one thread each; TRAIN_JOBS=1: one after the
-#               other); see docs/performance.md for the measured stage times
-#   SIZE=paper  the paper's scale on a GPU: TRAINER=gpu, 100 epochs (generate on a cluster first:
-#               see conf/size/paper.yaml; DATA_JOBS only sets the local processes)
+#   SIZE=repro  (default) 2-core CPU: the two datasets on the shipped CMU clips; every T-shirt
+#               and dress row with SEEDS (1,2,3) on the random split, the main rows with SEEDS and
+#               the others with the first on the sequence split; the ablation rows with the compact
+#               head (HEAD=compact) beside the paper's flatten t1_gfg_full; two training processes
+#               of one thread (TRAIN_JOBS=2; 1: one after the other). The page states the stage times
+#   SIZE=paper  the paper's scale on a GPU: TRAINER=gpu, 100 epochs, HEAD=flatten (generate on a
+#               cluster first: see conf/size/paper.yaml; DATA_JOBS only sets the local processes)
 #   FILES=[A.bvh,B.amc]  extra BVH / AMC files played beside the shipped CMU clips (default: none)
-#   DRAWS=3     three renders per simulated frame (datasets/*-d3, docs/d3/results.md); with 16 T-shirt epochs (864
-#               steps) t1_gfg_full reached 0.33 x blind MSE (bench/results/data_recipe.json),
-#               ~3x the training time of the default: a GPU (TRAINER=gpu) or a larger CPU;
-#               the -d3 sets are re-rendered from the one-render sets when those exist
+#   DRAWS=3     three renders per simulated frame (datasets/*-d3; the -d3 sets are re-rendered
+#               from the one-render sets when those exist); about 3x the training time
+#   Any setting other than the default writes the same page layout to docs/results-<what
+#   differs>/ (docs/results-3-renders, docs/results-paper-scale, docs/results-flatten-head, ...).
 #
 # Every stage skips work already done (a dataset with a manifest, a table with a done marker, a
 # run with a finished summary of the same config), so an interrupted run continues where it
@@ -155,12 +156,13 @@ for stage in "${STAGES[@]}"; do
         run_plan "${plan_a[@]}" "${plan_b[@]}"
       fi
       stamp "training done" ;;
-    evaluate)  # the two splits side by side, one thread each
+    evaluate)  # the two splits side by side, one thread each; latency timed in torch (no ONNX
+      # export per checkpoint: bench/bench_predict.py times what predict.py runs)
       pids=()
       for split in "${SPLITS[@]}"; do
         stamp "evaluating the $split split"
         OMP_NUM_THREADS=1 $PY evaluate.py "ckpt_glob=$OUT/train/$split/**/best.ckpt" \
-          out_dir="$OUT/eval/$split" samples=4 > "$OUT/evaluate-$split.log" 2>&1 &
+          out_dir="$OUT/eval/$split" samples=4 runtime=torch timing_runs=5 > "$OUT/evaluate-$split.log" 2>&1 &
         pids+=($!)
       done
       for i in "${!pids[@]}"; do

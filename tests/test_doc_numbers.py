@@ -78,11 +78,6 @@ ALLOWED = [
     _allow(PERF, "The compact full-space head", "10×", "settings of models/compact.py"),
     _allow(PERF, "The compact full-space head", "99.9 %",
            UNBACKED + "the demo set's PCA variance, computed once"),
-    _allow(PERF, "Compact vs flatten", "164 s; 364 mm²; 26 s; 153 s; 54 mm²; 31 s; 3.9 %; 6×",
-           "from docs/results/random.csv and sequence.csv (make reproduce's evaluation, "
-           "cited), not a bench JSON, and ratios of them"),
-    _allow(PERF, "Compact vs flatten", "4721 mm²",
-           UNBACKED + "an earlier comparison on the demo set, its files not kept"),
     _allow(PERF, "Why batch-1 inference", "17 GFLOP/s; 3.5 ms; 2.1 ms; 7.2 ms; 1.7/2.0 ms; 3.0 ms",
            UNBACKED + "the ad hoc timings the text dates"),
     _allow(PERF, "Why batch-1 inference", "0.01 mm; 637 MB",
@@ -99,22 +94,7 @@ ALLOWED = [
     _allow(PERF, "Generation", "9 ms; 17-19 ms", UNBACKED + "a profile of one VBD step"),
     _allow(PERF, "What the data buys a model", "1.69 s; 0.99 s; 0.50 s; 0.19 s; 0.12 s",
            UNBACKED + "the one timing by hand the text dates"),
-    _allow(PERF, "What the data buys a model", "6 min; 5.5 h; 20 min; 0.65 s; 23 min",
-           UNBACKED + "estimates from the stage times below and a re-render's log"),
-    _allow(PERF, "What the data buys a model", "1/30 s; 3 h",
-           "the frame spacing at 30 fps; the reproduction's time budget"),
-    _allow(PERF, "`make reproduce` stage times",
-           "40 min; 1 s; 4 min; 55 s; 1 h; 43 min; 2 min; 6–8 min; 8–13 min; 2 h; 30 min; "
-           "10 min; 25 s; 1142–1818 s; 19–30 min; 1563 s; 156 s; 480 s; 4 h; 3.5×; 1.7 h; "
-           "57 min; 59 min; 7.4 min; 14 h",
-           UNBACKED + "reproduce.sh's time stamps and the runs' logs, dated in the text"),
-    _allow(PERF, "`make reproduce` stage times",
-           "1315 mm²; 1404 mm²; 1497 mm²; 3174 mm²; 1370 mm²; 2120 mm²; 167 mm²; 994 mm²; "
-           "26 mm²; 2.3 %; 28 mm²; 55 mm²; 108 mm²",
-           "evaluations of the runs the text describes (docs/d3/, their per_sample.csv), "
-           "not a bench JSON"),
-    _allow(PERF, "`make reproduce` stage times", "3 h; 2.4 %",
-           "the reproduction's time budget; the paper's two-view gain"),
+    _allow(PERF, "What the data buys a model", "1/30 s", "the frame spacing at 30 fps"),
     _allow(PERF, "`evaluate.py`'s timing", "365–378 ms", "the figure issue 12 reported"),
     _allow(PERF, "Segmentation of a photo",
            "217.1 / 839.6 ms; 485.9 / 760.5 ms; 97.9 / 439.1 ms; 78.3 / 462.4 ms; 439–840 ms",

@@ -46,11 +46,16 @@ def load_split(eval_dir: Path, split: str) -> list[dict]:
     csv_path = eval_dir / split / "results.csv"
     if not csv_path.is_file():
         raise FileNotFoundError(f"{csv_path}: no such file (run evaluate.py for the {split} split)")
+    return load_rows(csv_path, eval_dir / split / "results.json")
+
+
+def load_rows(csv_path: Path, json_path: Path | None = None) -> list[dict]:
+    """Rows of an evaluate ``results.csv`` (numbers as floats), with the ``details_*.npz`` path
+    that ``json_path`` (its ``results.json``) gives each, if any."""
     with open(csv_path, newline="") as f:
         rows = list(csv.DictReader(f))
     details = []  # results.json lists the checkpoints in results.csv's order
-    json_path = eval_dir / split / "results.json"
-    if json_path.is_file():
+    if json_path is not None and json_path.is_file():
         details = [r.get("details") for r in json.loads(json_path.read_text())]
     for i, r in enumerate(rows):
         numeric = ("mse_mean", "mse_std", "ncs_mean", "ncs_std", "baseline_mse", "baseline_ncs",
@@ -65,9 +70,8 @@ def load_split(eval_dir: Path, split: str) -> list[dict]:
     return rows
 
 
-def load_per_sample(eval_dir: Path, split: str) -> list[dict]:
-    """``<eval_dir>/<split>/per_sample.csv`` (empty when absent: the comparisons go unpaired)."""
-    path = eval_dir / split / "per_sample.csv"
+def load_per_sample(path: Path) -> list[dict]:
+    """An evaluate ``per_sample.csv`` (empty when absent: the comparisons go unpaired)."""
     if not path.is_file():
         return []
     with open(path, newline="") as f:
@@ -204,48 +208,69 @@ def build_report(
     data_recipe: Path | None = None,
     run_dir: Path | None = None,
 ) -> Path:
-    """``train_dir``: the sweeps' run directories (learning curves); ``sensitivity``: the
+    """Copy what the page quotes into ``<docs>/results/``, draw the figures, write the page.
+
+    ``train_dir``: the sweeps' run directories (learning curves); ``sensitivity``: the
     ``sensitivity.json`` of :mod:`garmentnet.eval.sensitivity` (its figure beside it);
     ``recipe``: ``bench/results/recipe.json`` (the recipe's measured curves); ``data_recipe``:
     ``bench/results/data_recipe.json`` (renders per frame, mirroring, steps, GfB anchors);
-    ``run_dir``: the run's ``settings.json`` and ``stages.tsv`` (:mod:`garmentnet.eval.report_run`)."""
-    from garmentnet.eval import report_text
-
+    ``run_dir``: the run's ``settings.json`` and ``stages.tsv`` (:mod:`garmentnet.eval.report_run`).
+    """
     runs = {s: load_split(eval_dir, s) for s in SPLITS if (eval_dir / s / "results.csv").is_file()}
-    splits = {s: pool_rows(rows) for s, rows in runs.items()}  # one row per configuration
-    if "random" not in splits:
+    if "random" not in runs:
         raise FileNotFoundError(f"{eval_dir}/random/results.csv: no such file (run evaluate.py)")
+    splits = {s: pool_rows(rows) for s, rows in runs.items()}  # one row per configuration
     out = docs / "results"
     figures = out / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    samples = {s: pool_samples(load_per_sample(eval_dir, s)) for s in splits}
     for split in splits:
         copies = {"results.csv": f"{split}.csv", "per_sample.csv": f"{split}_per_sample.csv"}
         for name, target in copies.items():
             if (eval_dir / split / name).is_file():
                 copy_atomic(eval_dir / split / name, out / target)
-    checks = {s: check_all(rows, samples[s]) for s, rows in splits.items()}
-    write_csv_rows(out / "comparisons.csv", [c for s in checks for c in checks[s]["rows"]])
-    figs = {}
+    for stale in FIGURES:  # a figure this run does not draw must not stay from an earlier one
+        (figures / f"{stale}.png").unlink(missing_ok=True)
     for garment in GARMENTS:
-        figs[f"per_vertex_{garment}"] = per_vertex_figure(
-            splits["random"], garment, figures / f"per_vertex_{garment}.png"
-        )
-        figs[f"samples_{garment}"] = samples_figure(
-            splits["random"], garment, figures / f"samples_{garment}.png"
-        )
-    figs["learning_curves"] = curves_figure(train_dir, splits, figures / "learning_curves.png")
+        per_vertex_figure(splits["random"], garment, figures / f"per_vertex_{garment}.png")
+        samples_figure(splits["random"], garment, figures / f"samples_{garment}.png")
+    curves_figure(train_dir, splits, figures / "learning_curves.png")
     stances = _read_json(sensitivity)
-    if stances is not None:
-        png = Path(sensitivity).with_suffix(".png")
-        if png.is_file():
-            copy_atomic(png, figures / "sensitivity.png")
-            figs["sensitivity"] = figures / "sensitivity.png"
-    recipe = _read_json(recipe)
-    text = report_text.page(splits, checks, figs, docs=docs, size=size, epochs=epochs,
-                            sensitivity=stances, recipe=recipe,
-                            data_recipe=_read_json(data_recipe), run=read_run(run_dir))  # fmt: skip
-    return atomic_write_text(docs / "results.md", text)
+    if stances is not None and Path(sensitivity).with_suffix(".png").is_file():
+        copy_atomic(Path(sensitivity).with_suffix(".png"), figures / "sensitivity.png")
+    meta = {"size": size, "epochs": epochs, "run": read_run(run_dir), "sensitivity": stances,
+            "recipe": _read_json(recipe), "data_recipe": _read_json(data_recipe)}  # fmt: skip
+    atomic_write_text(out / "run.json", json.dumps(meta, indent=1) + "\n")
+    page, checks = render_page(docs)
+    write_csv_rows(out / "comparisons.csv", [c for s in checks for c in checks[s]["rows"]])
+    return atomic_write_text(docs / "results.md", page)
+
+
+FIGURES = ("per_vertex_tshirt", "per_vertex_dress", "samples_tshirt", "samples_dress",
+           "learning_curves", "sensitivity")  # fmt: skip
+
+
+def render_page(docs: Path) -> tuple[str, dict]:
+    """The page's text and the conclusions' checks from ``<docs>/results/`` alone: the copied
+    CSVs, ``run.json`` and the figures there. ``tests/eval/test_results_page.py`` rebuilds the
+    committed page with it, so a number edited by hand on the page fails a test."""
+    from garmentnet.eval import report_text
+
+    out = docs / "results"
+    meta = json.loads((out / "run.json").read_text())
+    splits, samples = {}, {}
+    for s in SPLITS:
+        if (out / f"{s}.csv").is_file():
+            splits[s] = pool_rows(load_rows(out / f"{s}.csv"))
+            samples[s] = pool_samples(load_per_sample(out / f"{s}_per_sample.csv"))
+    checks = {s: check_all(rows, samples[s]) for s, rows in splits.items()}
+    figs = {
+        k: out / "figures" / f"{k}.png" for k in FIGURES if (out / "figures" / f"{k}.png").is_file()
+    }
+    text = report_text.page(splits, checks, figs, docs=docs, size=meta["size"],
+                            epochs=meta["epochs"], sensitivity=meta["sensitivity"],
+                            recipe=meta["recipe"], data_recipe=meta["data_recipe"],
+                            run=meta["run"])  # fmt: skip
+    return text, checks
 
 
 def write_csv_rows(path: Path, rows: list[dict]) -> Path:
