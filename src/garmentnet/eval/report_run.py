@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import json
 import os
-import platform
 import subprocess
 import sys
 from pathlib import Path
 
 from garmentnet.atomic import atomic_write_text
+from garmentnet.machine import cpu_model
 
 __all__ = ["read_run", "setting_section", "stage_times", "write_settings"]
 
@@ -26,16 +26,6 @@ KEYS = (
     "SIZE", "DRAWS", "HEAD", "SEEDS", "FLATTEN_SEEDS", "TRAINER", "TRAIN_JOBS", "EPOCHS_TSHIRT",
     "EPOCHS_DRESS", "SEQUENCE_TEST_FRACTION", "TSHIRT", "DRESS",
 )  # fmt: skip
-
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def _commit() -> str:
@@ -51,7 +41,7 @@ def write_settings(path: Path, env: dict[str, str] | None = None) -> Path:
     """The run's settings (from ``env``: the script's variables), commit and machine."""
     env = os.environ if env is None else env
     settings = {k.lower(): env.get(k, "") for k in KEYS}
-    settings.update(commit=_commit(), cpu=_cpu(), logical_cpus=os.cpu_count())
+    settings.update(commit=_commit(), cpu=cpu_model(), logical_cpus=os.cpu_count())
     return atomic_write_text(Path(path), json.dumps(settings, indent=2) + "\n")
 
 

@@ -68,11 +68,12 @@ def group_of(angles: list[float | None]) -> str | None:
     return None
 
 
-def measure(root, extra=None) -> list[dict]:
+def measure(root, extra=None, ckpt=None) -> list[dict]:
     """A row per grouped T-shirt photo: id, arm angles, group, and the predicted sleeve angle
     from segment=auto's mask and (CCP) from CCP's label; ``extra``: the folder of
     ``scripts/fetch_real_photos.sh``, whose photos (``eval/real_photos_extra.tsv``) join with
-    segment=auto's mask only, grouped by the same landmarks (their listed pose kept beside)."""
+    segment=auto's mask only, grouped by the same landmarks (their listed pose kept beside);
+    ``ckpt``: the T-shirt checkpoint to predict with (default: the shipped model)."""
     from tqdm import tqdm
 
     from garmentnet.eval.garment_kind import true_garment
@@ -86,7 +87,7 @@ def measure(root, extra=None) -> list[dict]:
 
     estimator, predictor = (
         load_pose(),
-        Predictor.load(shipped("tshirt"), garment="tshirt", threads=1),
+        Predictor.load(ckpt or shipped("tshirt"), garment="tshirt", threads=1),
     )
     if estimator is None:
         raise FileNotFoundError("the pose model is not installed: make install")
@@ -174,14 +175,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, required=True, help="the JSON to write")
     ap.add_argument("--extra", type=Path, help="the folder of scripts/fetch_real_photos.sh")
     ap.add_argument("--doc", type=Path, help="a page with a sleeve_pose block for the table")
+    ap.add_argument("--ckpt", type=Path, help="a T-shirt checkpoint (default: the shipped model)")
     args = ap.parse_args(argv)
     try:
-        rows = measure(args.ccp, args.extra)
+        rows = measure(args.ccp, args.extra, args.ckpt)
     except (GarmentnetError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
     summary = summarize(rows)
-    publish({"summary": summary, "rows": rows}, args.out, summary_text(summary), doc=args.doc,
+    model = str(args.ckpt) if args.ckpt else "shipped"
+    publish({"summary": summary, "rows": rows, "model": model}, args.out, summary_text(summary), doc=args.doc,
             name="sleeve_pose", writer="python -m garmentnet.eval.sleeve_pose")  # fmt: skip
     return 0
 
