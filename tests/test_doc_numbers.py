@@ -22,7 +22,14 @@ from garmentnet.doc_registry import BLOCKS, rebuild, stale_blocks
 
 REPO = Path(__file__).resolve().parents[1]
 PAGES = sorted([REPO / "README.md", *(REPO / "docs").rglob("*.md")])
-SCANNED = ["docs/performance.md", "docs/generator.md", "docs/app.md", "README.md"]
+SCANNED = [
+    "docs/performance.md",
+    "docs/generator.md",
+    "docs/app.md",
+    "docs/real_photos.md",
+    "README.md",
+]
+# docs/results.md is generated whole: tests/eval/test_results_page.py rebuilds it from its CSVs
 
 # a number (1,234.5 or 10 167), a range (6–8), a list (1.7/2.0, 217.1 / 839.6) and a unit of
 # time, size, throughput or share, or a ratio (2.62×, 4x); "30 × 1" (a setting) and "2.1 s.e."
@@ -45,7 +52,7 @@ class Allowed(NamedTuple):
     why: str
 
 
-PERF, GEN = "docs/performance.md", "docs/generator.md"
+PERF, GEN, REAL = "docs/performance.md", "docs/generator.md", "docs/real_photos.md"
 UNBACKED = "UNBACKED (no JSON records it; the text says how it was measured): "
 
 
@@ -102,6 +109,26 @@ ALLOWED = [
     _allow(PERF, "Segmentation of a photo", "100–140 ms; 313–317 ms; 30 ms; 25–42 ms",
            UNBACKED + "timings by hand in one process, described in the text"),
     _allow(PERF, "Segmentation of a photo", "1 s", "issue 13's target"),
+    _allow(REAL, "How a photo is segmented", "0.7 MB; 6.4 MB",
+           "the shipped parser's and the pose model's file sizes, properties of the files"),
+    _allow(REAL, "How a photo is segmented", "30 ms", UNBACKED + "the pose model's time by hand"),
+    _allow(REAL, "Segmentation on CCP's held-out photos", "100 min",
+           "an estimate of a parser retraining, from the training runs' logs"),
+    _allow(REAL, "Segmentation on CCP's held-out photos", "1 s", "issue 13's target"),
+    _allow(REAL, "Segmentation on CCP's held-out photos",
+           "349 ms; 292 ms; 647 ms; 0.54×; 100–140 ms; 177–218 ms; 313–317 ms",
+           "history, dated in the text (2026-12-17, the earlier parser); the current timings "
+           "are bench_segment's block in docs/performance.md"),
+    _allow(REAL, "Meshes from real photos", "13 s", UNBACKED + "one clip's run, described"),
+    _allow(REAL, "Renders closer to photos", "1 %; 1–4 %", "the refinement's settings"),
+    _allow(REAL, "Renders closer to photos", "17 min; 64 min; 93 mm²; 88 mm²",
+           UNBACKED + "an earlier experiment the text describes, its runs not kept"),
+    _allow(REAL, "Where it still fails", "14 %; 6 %; 4 %; 2 %",
+           "shares of the trousers in three masks, from docs/real_photos/segmentation.csv, and "
+           "the 2 % threshold of its trousers column"),
+    _allow(REAL, "Where it still fails", "1.1 MB; 3.2 min; 2.4 h",
+           UNBACKED + "a wider parser's size and an epoch's time, measured once, and the "
+           "estimate from them"),
 ]
 # fmt: on
 
