@@ -67,7 +67,7 @@ def test_table1_sweep_then_evaluate(tiny_dataset, tmp_path):
                             *FAST], tmp_path)  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-3000:]
     best = sorted(sweep.glob("*/checkpoints/best.ckpt"))
-    # the eight Table 1 rows + the channel-concat, compact-head and paper-anchor GfB rows
+    # the eight Table 1 rows + the channel-concat, compact-head and blend-anchor GfB rows
     assert len(best) == 11
     out = tmp_path / "eval" / "random"
     proc = run(
@@ -118,15 +118,18 @@ def check_report(eval_dir: Path, docs: Path, rows: list[dict]) -> None:
         eval_dir / "random" / "results.csv"
     ).read_text()
     md = (docs / "results.md").read_text()
-    by_exp = {r["experiment"]: r for r in rows}
-    # | paper row | the paper's MSE / NCS | experiment | MSE | NCS | ...
+    from garmentnet.eval.seeds import config_key
+
+    by_exp = {config_key(r)[1:]: r for r in rows}  # t1_gfg_full_compact: t1_gfg_full, lowrank
+    heads = {"flatten (paper)": "flatten", "compact": "lowrank"}
+    # | paper row | the paper's MSE / NCS | experiment | head (seeds) | MSE | NCS | ... (one seed)
     table_rows = re.findall(
-        r"^\| [^|]+ \| [^|]+ \| `(t1_\w+)` \| (\d+) ± (\d+) \| ([\d.]+) ± ", md, re.M
+        r"^\| [^|]+ \| [^|]+ \| `(t1_\w+)` \| ([a-z ()]+) \(1\) \| (\d+) \| ([\d.]+) \|", md, re.M
     )
     assert len(table_rows) == 11, md
-    for exp, mse, std, ncs in table_rows:
-        r = by_exp[exp]
-        assert int(mse) == round(float(r["mse_mean"])) and int(std) == round(float(r["mse_std"]))
+    for exp, head, mse, ncs in table_rows:
+        r = by_exp[(exp, heads.get(head, head))]
+        assert int(mse) == round(float(r["mse_mean"]))
         assert float(ncs) == round(float(r["ncs_mean"]), 3)
     verdicts = re.findall(
         r"^- \*\*.+: (holds|does not hold|undecided|mixed|holds in part|does not hold in part)\.\*\*$",
@@ -144,6 +147,7 @@ def check_report(eval_dir: Path, docs: Path, rows: list[dict]) -> None:
     assert "clustered by sequence" in md
     assert "| GfG-MSE full frontal | 342 / 0.906 |" in md  # the paper's own numbers beside ours
     assert "## Does the main row read its image?" in md and "| random | `t1_gfg_full` |" in md
+    assert "The random split decides" in md  # the conclusions at a glance
 
 
 def test_evaluate_one_checkpoint_into_run_dir(checkpoint, tmp_path):
