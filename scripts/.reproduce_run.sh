@@ -4,17 +4,18 @@
 #
 #   bash scripts/reproduce.sh [STAGE ...]     stages: generate train evaluate sensitivity report
 #                                             (default: all)
-#   SIZE=repro  (default) 2-core CPU: the two datasets on the shipped CMU clips (the generator's
-#               summary gives their time); training 30 runs, the two
-#               splits side by side (TRAIN_JOBS=2, one thread each; TRAIN_JOBS=1: one after the
-#               other); see docs/performance.md for the measured stage times
-#   SIZE=paper  the paper's scale on a GPU: TRAINER=gpu, 100 epochs (generate on a cluster first:
-#               see conf/size/paper.yaml; DATA_JOBS only sets the local processes)
+#   SIZE=repro  (default) 2-core CPU: the two datasets on the shipped CMU clips; every T-shirt
+#               and dress row with SEEDS (1,2,3) on the random split, the main rows with SEEDS and
+#               the others with the first on the sequence split; the ablation rows with the compact
+#               head (HEAD=compact) beside the paper's flatten t1_gfg_full; two training processes
+#               of one thread (TRAIN_JOBS=2; 1: one after the other). The page states the stage times
+#   SIZE=paper  the paper's scale on a GPU: TRAINER=gpu, 100 epochs, HEAD=flatten (generate on a
+#               cluster first: see conf/size/paper.yaml; DATA_JOBS only sets the local processes)
 #   FILES=[A.bvh,B.amc]  extra BVH / AMC files played beside the shipped CMU clips (default: none)
-#   DRAWS=3     three renders per simulated frame (datasets/*-d3, docs/d3/results.md); with 16 T-shirt epochs (864
-#               steps) t1_gfg_full reached 0.33 x blind MSE (bench/results/data_recipe.json),
-#               ~3x the training time of the default: a GPU (TRAINER=gpu) or a larger CPU;
-#               the -d3 sets are re-rendered from the one-render sets when those exist
+#   DRAWS=3     three renders per simulated frame (datasets/*-d3; the -d3 sets are re-rendered
+#               from the one-render sets when those exist); about 3x the training time
+#   Any setting other than the default writes the same page layout to docs/results-<what
+#   differs>/ (docs/results-3-renders, docs/results-paper-scale, docs/results-flatten-head, ...).
 #
 # Every stage skips work already done (a dataset with a manifest, a table with a done marker, a
 # run with a finished summary of the same config), so an interrupted run continues where it
@@ -40,7 +41,9 @@ differs=()
 [ "$SIZE" != repro ] && differs+=("$SIZE-scale")
 [ "$DRAWS" -gt 1 ] && differs+=("$DRAWS-renders")
 [ "$HEAD" != "$([ "$SIZE" = paper ] && echo flatten || echo compact)" ] && differs+=("$HEAD-head")
-DOCS=${DOCS:-docs$([ ${#differs[@]} -gt 0 ] && (IFS=-; echo "/results-${differs[*]}"))}
+where=""  # (no `x=$(false)` here: set -e would end the script without a word)
+if [ ${#differs[@]} -gt 0 ]; then where="/results-$(IFS=-; echo "${differs[*]}")"; fi
+DOCS=${DOCS:-docs$where}
 TSHIRT=${TSHIRT:-datasets/tshirt-$SIZE$SUFFIX}  # the two datasets (bench/bench_generate_repro.py: elsewhere)
 DRESS=${DRESS:-datasets/dress-$SIZE$SUFFIX}
 case "$SIZE" in
@@ -144,7 +147,12 @@ for stage in "${STAGES[@]}"; do
       plan_b=("sequence t1 $TSHIRT $EPOCHS_TSHIRT" "random t2 $DRESS $EPOCHS_DRESS" "sequence t2 $DRESS $EPOCHS_DRESS")
       mkdir -p "$OUT"
       run_plan() { for item in "$@"; do train_table $item || return 1; done; }
-      if [ "$TRAIN_JOBS" -ge 2 ]; then
+      # TRAIN_PLAN=a or b: one worker's share alone (e.g. a start on the T-shirt tables while the
+      # dress set is still generating); the stage's line in stages.tsv then covers that share
+      if [ "${TRAIN_PLAN:-}" = a ] || [ "${TRAIN_PLAN:-}" = b ]; then
+        export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
+        if [ "$TRAIN_PLAN" = a ]; then run_plan "${plan_a[@]}"; else run_plan "${plan_b[@]}"; fi
+      elif [ "$TRAIN_JOBS" -ge 2 ]; then
         ( export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1; run_plan "${plan_a[@]}" ) > "$OUT/train-a.log" 2>&1 &
         pid_a=$!
         ( export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1; run_plan "${plan_b[@]}" ) > "$OUT/train-b.log" 2>&1 &

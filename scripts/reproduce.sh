@@ -41,7 +41,9 @@ differs=()
 [ "$SIZE" != repro ] && differs+=("$SIZE-scale")
 [ "$DRAWS" -gt 1 ] && differs+=("$DRAWS-renders")
 [ "$HEAD" != "$([ "$SIZE" = paper ] && echo flatten || echo compact)" ] && differs+=("$HEAD-head")
-DOCS=${DOCS:-docs$([ ${#differs[@]} -gt 0 ] && (IFS=-; echo "/results-${differs[*]}"))}
+where=""  # (no `x=$(false)` here: set -e would end the script without a word)
+if [ ${#differs[@]} -gt 0 ]; then where="/results-$(IFS=-; echo "${differs[*]}")"; fi
+DOCS=${DOCS:-docs$where}
 TSHIRT=${TSHIRT:-datasets/tshirt-$SIZE$SUFFIX}  # the two datasets (bench/bench_generate_repro.py: elsewhere)
 DRESS=${DRESS:-datasets/dress-$SIZE$SUFFIX}
 case "$SIZE" in
@@ -145,7 +147,12 @@ for stage in "${STAGES[@]}"; do
       plan_b=("sequence t1 $TSHIRT $EPOCHS_TSHIRT" "random t2 $DRESS $EPOCHS_DRESS" "sequence t2 $DRESS $EPOCHS_DRESS")
       mkdir -p "$OUT"
       run_plan() { for item in "$@"; do train_table $item || return 1; done; }
-      if [ "$TRAIN_JOBS" -ge 2 ]; then
+      # TRAIN_PLAN=a or b: one worker's share alone (e.g. a start on the T-shirt tables while the
+      # dress set is still generating); the stage's line in stages.tsv then covers that share
+      if [ "${TRAIN_PLAN:-}" = a ] || [ "${TRAIN_PLAN:-}" = b ]; then
+        export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
+        if [ "$TRAIN_PLAN" = a ]; then run_plan "${plan_a[@]}"; else run_plan "${plan_b[@]}"; fi
+      elif [ "$TRAIN_JOBS" -ge 2 ]; then
         ( export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1; run_plan "${plan_a[@]}" ) > "$OUT/train-a.log" 2>&1 &
         pid_a=$!
         ( export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1; run_plan "${plan_b[@]}" ) > "$OUT/train-b.log" 2>&1 &

@@ -45,16 +45,35 @@ def write_settings(path: Path, env: dict[str, str] | None = None) -> Path:
     return atomic_write_text(Path(path), json.dumps(settings, indent=2) + "\n")
 
 
-def stage_times(path: Path) -> dict[str, float]:
-    """``stages.tsv`` -> seconds per stage (a stage run twice, e.g. resumed, sums its runs)."""
-    out: dict[str, float] = {}
+def _intervals(path: Path) -> list[tuple[str, float, float]]:
     if not Path(path).is_file():
-        return out
-    for line in Path(path).read_text().splitlines():
-        parts = line.split("\t")
-        if len(parts) >= 3:
-            out[parts[0]] = out.get(parts[0], 0.0) + float(parts[2]) - float(parts[1])
-    return out
+        return []
+    rows = [line.split("\t") for line in Path(path).read_text().splitlines()]
+    return [(r[0], float(r[1]), float(r[2])) for r in rows if len(r) >= 3]
+
+
+def _union(spans: list[tuple[float, float]]) -> float:
+    """Seconds covered by the spans (overlaps counted once)."""
+    total, end = 0.0, float("-inf")
+    for a, b in sorted(spans):
+        if b > end:
+            total += b - max(a, end)
+            end = b
+    return total
+
+
+def stage_times(path: Path) -> dict[str, float]:
+    """``stages.tsv`` -> seconds per stage: the time any of its lines covered (a stage run in
+    parts, resumed or as two workers' shares, counts the time its parts ran, once)."""
+    stages: dict[str, list] = {}
+    for name, a, b in _intervals(path):
+        stages.setdefault(name, []).append((a, b))
+    return {name: _union(spans) for name, spans in stages.items()}
+
+
+def wall_time(path: Path) -> float:
+    """Seconds during which any stage ran (stages that overlapped counted once)."""
+    return _union([(a, b) for _, a, b in _intervals(path)])
 
 
 def read_run(run_dir: Path | None) -> dict | None:
@@ -66,6 +85,7 @@ def read_run(run_dir: Path | None) -> dict | None:
     return {
         "settings": json.loads((run_dir / "settings.json").read_text()),
         "stages": stage_times(run_dir / "stages.tsv"),
+        "wall_s": wall_time(run_dir / "stages.tsv"),
         "generate": json.loads(summary.read_text()) if summary.is_file() else None,
     }
 
@@ -96,9 +116,11 @@ def setting_section(run: dict | None, steps: dict[str, str]) -> list[str]:
     for garment, text in steps.items():
         out.append(f"- **Training, {garment}**: {text}.")
     if stages:
-        total = sum(stages.values())
+        total = run.get("wall_s") or sum(stages.values())
         times = ", ".join(f"{k} {_minutes(v)}" for k, v in stages.items())
-        out.append(f"- **Wall time**: {times}; **{_minutes(total)}** in all.")
+        overlap = (" (stages overlapped: the time any of them ran, counted once)"
+                   if sum(stages.values()) > total + 60 else "")  # fmt: skip
+        out.append(f"- **Wall time**: {times}; **{_minutes(total)}** in all{overlap}.")
     return out
 
 
