@@ -63,6 +63,7 @@ BLOCKS: dict[str, Block] = {
     "bench_predict": _bench_block(PERFORMANCE, "bench_predict"),
     "bench_simulate": _bench_block(PERFORMANCE, "bench_simulate"),
     "bench_data_recipe": _bench_block(PERFORMANCE, "bench_data_recipe"),
+    "bench_repro_lr": _bench_block(PERFORMANCE, "bench_repro_lr"),
     "bench_eval_timing": _bench_block(PERFORMANCE, "bench_eval_timing"),
     "bench_segment": _bench_block(PERFORMANCE, "bench_segment"),
     "ccp_segmentation": Block(

@@ -148,6 +148,13 @@ def check_report(eval_dir: Path, docs: Path, rows: list[dict]) -> None:
     assert "| GfG-MSE full frontal | 342 / 0.906 |" in md  # the paper's own numbers beside ours
     assert "## Does the main row read its image?" in md and "| random | `t1_gfg_full` |" in md
     assert "The random split decides" in md  # the conclusions at a glance
+    # the page is what docs/results/ alone rebuilds, and a number edited by hand is caught
+    from garmentnet.eval.report import render_page
+
+    assert render_page(docs)[0] == md
+    hit = re.search(r"\| `t1_gfg_pca` \| [^|]+ \| (\d+) \|", md)
+    edited = md[: hit.start(1)] + str(int(hit.group(1)) + 1) + md[hit.end(1) :]
+    assert render_page(docs)[0] != edited
 
 
 def test_evaluate_one_checkpoint_into_run_dir(checkpoint, tmp_path):

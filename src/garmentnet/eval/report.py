@@ -180,16 +180,28 @@ def _plt():
     return plt
 
 
-def curves_figure(train_dir: Path | None, splits: dict, out: Path) -> Path | None:
-    """The main rows' validation curves (:mod:`garmentnet.eval.learning_curves`), or None."""
-    from garmentnet.eval.learning_curves import curve_name, learning_curves_figure, read_curves
+def curves_figure(train_dir: Path | None, splits: dict, out: Path) -> dict:
+    """The main rows' validation curves (:mod:`garmentnet.eval.learning_curves`) drawn to
+    ``out``; returns them, ``{"split/experiment": {"val/mse_mm2": [[step, value], ...]}}``, for
+    ``run.json`` (the page states how much the last epoch still gained)."""
+    from garmentnet.eval.learning_curves import (
+        MAIN_ROWS,
+        curve_name,
+        learning_curves_figure,
+        read_curves,
+    )
 
     if train_dir is None or not Path(train_dir).is_dir():
-        return None
+        return {}
     blind = {(s, curve_name(r["experiment"], str(r.get("head")))): r["baseline_mse"]
              for s, rows in splits.items() for r in rows}  # fmt: skip
-    fig = learning_curves_figure(read_curves(train_dir), blind)
-    return None if fig is None else save_figure(fig, out)
+    curves = read_curves(train_dir)
+    fig = learning_curves_figure(curves, blind)
+    if fig is not None:
+        save_figure(fig, out)
+    main = {name for names in MAIN_ROWS.values() for name in names}
+    return {f"{s}/{e}": {t: [list(p) for p in v] for t, v in c.items()}
+            for (s, e), c in sorted(curves.items()) if e in main}  # fmt: skip
 
 
 def _read_json(path: Path | None) -> dict | None:
@@ -233,12 +245,13 @@ def build_report(
     for garment in GARMENTS:
         per_vertex_figure(splits["random"], garment, figures / f"per_vertex_{garment}.png")
         samples_figure(splits["random"], garment, figures / f"samples_{garment}.png")
-    curves_figure(train_dir, splits, figures / "learning_curves.png")
+    curves = curves_figure(train_dir, splits, figures / "learning_curves.png")
     stances = _read_json(sensitivity)
     if stances is not None and Path(sensitivity).with_suffix(".png").is_file():
         copy_atomic(Path(sensitivity).with_suffix(".png"), figures / "sensitivity.png")
     meta = {"size": size, "epochs": epochs, "run": read_run(run_dir), "sensitivity": stances,
-            "recipe": _read_json(recipe), "data_recipe": _read_json(data_recipe)}  # fmt: skip
+            "recipe": _read_json(recipe), "data_recipe": _read_json(data_recipe),
+            "curves": curves}  # fmt: skip
     atomic_write_text(out / "run.json", json.dumps(meta, indent=1) + "\n")
     page, checks = render_page(docs)
     write_csv_rows(out / "comparisons.csv", [c for s in checks for c in checks[s]["rows"]])
@@ -269,7 +282,7 @@ def render_page(docs: Path) -> tuple[str, dict]:
     text = report_text.page(splits, checks, figs, docs=docs, size=meta["size"],
                             epochs=meta["epochs"], sensitivity=meta["sensitivity"],
                             recipe=meta["recipe"], data_recipe=meta["data_recipe"],
-                            run=meta["run"])  # fmt: skip
+                            run=meta["run"], curves=meta.get("curves") or {})  # fmt: skip
     return text, checks
 
 

@@ -342,7 +342,32 @@ CAPTIONS = {
 }
 
 
-def _training_and_figures(figs: dict, docs: Path, sensitivity, recipe, data_recipe) -> list[str]:
+def _last_epoch(curves: dict) -> list[str]:
+    """Per main-row curve: the best validation MSE, and what the last epoch still gained."""
+    out = ["| run | epochs | best val MSE (mm²) | at step | last epoch's change |",
+           "| --- | --- | --- | --- | --- |"]  # fmt: skip
+    for name, c in curves.items():
+        mse = c.get("val/mse_mm2") or []
+        if len(mse) < 2:
+            continue
+        step, best = min(mse, key=lambda p: p[1])
+        change = mse[-1][1] / mse[-2][1] - 1
+        out.append(f"| `{name}` | {len(mse)} | {best:.0f} | {step:.0f} | {change:+.1%} |")
+    if len(out) == 2:
+        return []
+    falling = [n for n, c in curves.items() if len(c.get("val/mse_mm2") or []) > 1
+               and c["val/mse_mm2"][-1][1] < 0.98 * c["val/mse_mm2"][-2][1]]  # fmt: skip
+    verdict = (f"Still falling by more than 2 % over the last epoch: {', '.join(f'`{n}`' for n in falling)}: "
+               "more steps would lower these rows' error; the budget is set by the machine, not "
+               "by the curves." if falling else
+               "No main row's validation MSE fell by more than 2 % over its last epoch: the runs "
+               "are near the end of what this recipe gets from this data.")  # fmt: skip
+    return ["", *out, "", verdict]
+
+
+def _training_and_figures(
+    figs: dict, docs: Path, sensitivity, recipe, data_recipe, curves: dict | None = None
+) -> list[str]:
     # bench_recipe.py's figure lives in docs/figures; a page in a subfolder of docs shares it
     found = [d / "figures" / "training_recipe.png" for d in (docs, docs.parent)]
     recipe_rel = next((_rel(f, docs) for f in found if f.is_file()), None)
@@ -353,7 +378,7 @@ def _training_and_figures(figs: dict, docs: Path, sensitivity, recipe, data_reci
         out += ["### Learning curves of the main rows", "",
                 f"![Validation MSE and NCS against optimizer steps]({_rel(figs['learning_curves'], docs)})",
                 "", "*Validation MSE (log scale) and NCS after every epoch of this page's runs; thin "
-                "lines: each row's blind test MSE.*", ""]  # fmt: skip
+                "lines: each row's blind test MSE.*", *_last_epoch(curves or {}), ""]  # fmt: skip
     out += ["## Does the model follow the arms?", "",
             *report_sections.sensitivity_section(sensitivity, _rel(figs.get("sensitivity"), docs)), ""]  # fmt: skip
     out += ["## Figures", ""]
@@ -376,6 +401,7 @@ def page(
     recipe: dict | None = None,
     data_recipe: dict | None = None,
     run: dict | None = None,
+    curves: dict | None = None,
 ) -> str:
     """The page; ``epochs`` like ``"tshirt=8,dress=16"`` (what the script trained);
     ``sensitivity`` / ``recipe`` / ``data_recipe``: the JSON of the stance check, of
@@ -405,7 +431,7 @@ def page(
             *report_sections.split_section(splits, checks),
             "",
         ]
-    out += _training_and_figures(figs, docs, sensitivity, recipe, data_recipe)
+    out += _training_and_figures(figs, docs, sensitivity, recipe, data_recipe, curves)
     return "\n".join(out).rstrip() + "\n"
 
 
