@@ -9,7 +9,7 @@ split) under each variant of :data:`VARIANTS` and two seeds, two runs side by si
 each, and records each run's validation curve, its best validation MSE over the blind one, and
 whether it collapsed (best ≥ 0.97 × blind: the net predicts the mean).
 
-    python bench/bench_repro_lr.py [--data datasets/tshirt-repro] [--epochs 5]
+    python bench/bench_repro_lr.py [--data datasets/tshirt-repro] [--epochs 10]
 
 Writes bench/results/repro_lr.json (and the block in docs/performance.md); runs go to
 logs/bench/repro_lr/<variant>_s<seed>/ and a finished one is not rerun.
@@ -67,7 +67,7 @@ def main() -> None:
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--data", default="datasets/tshirt-repro")
-    p.add_argument("--epochs", type=int, default=5)
+    p.add_argument("--epochs", type=int, default=10)
     p.add_argument("--out", default="logs/bench/repro_lr")
     a = p.parse_args()
     os.environ.update(OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")  # two runs of one thread
@@ -77,11 +77,13 @@ def main() -> None:
     def train(job):
         name, seed = job
         tag = "".join(c if c.isalnum() else "_" for c in name) + f"_s{seed}"
-        return job, run_variant(tag, [*VARIANTS[name], f"seed={seed}"], a.data, a.epochs, out)
+        # the split fixed as in make reproduce (data.seed=42): the seed sets the init and order
+        overrides = [*VARIANTS[name], f"seed={seed}", "data.seed=42"]
+        return job, run_variant(tag, overrides, a.data, a.epochs, out)
 
     with ThreadPoolExecutor(2) as pool:
         runs = list(pool.map(train, jobs))
-    blind = blind_val_mse(a.data)
+    blind = blind_val_mse(str(REPO / a.data))  # train.py runs in REPO; this process may not
     result = {"benchmark": "repro_lr", "machine": machine_info(os.getloadavg()),
               "date": date.today().isoformat(), "data": a.data, "epochs": a.epochs,
               "blind_val_mse_mm2": round(blind, 1), "variants": {}}  # fmt: skip

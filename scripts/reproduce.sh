@@ -87,7 +87,10 @@ generate() {  # garment out_dir size [overrides...]
 SEEDS=${SEEDS:-1,2,3}
 FLATTEN_SEEDS=${FLATTEN_SEEDS:-1}  # the flatten t1_gfg_full beside the compact rows (HEAD=compact)
 MAIN_HEAD=$([ "$HEAD" = compact ] && echo lowrank || echo flatten)  # the main row's checkpoint: sensitivity
-COMPACT=(model.head=lowrank ++model.rank=256 model.dropout=0.2 ++model.channels_last=true)
+# gradients clipped at 1: at a short one-cycle warm-up the compact main row collapsed to the blind
+# prediction once (docs/performance.md, bench/bench_repro_lr.py)
+COMPACT=(model.head=lowrank ++model.rank=256 model.dropout=0.2 ++model.channels_last=true
+  ++trainer.gradient_clip_val=1.0)
 
 sweep() {  # dir root split epochs overrides... : one Hydra multirun, each run in <experiment>_<head>_s<seed>
   local dir=$1 root=$2 split=$3 epochs=$4 fraction=0.1; shift 4
