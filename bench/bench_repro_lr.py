@@ -18,7 +18,6 @@ logs/bench/repro_lr/<variant>_s<seed>/ and a finished one is not rerun.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from concurrent.futures import ThreadPoolExecutor

@@ -102,6 +102,7 @@ ALLOWED = [
     _allow(PERF, "What the data buys a model", "1.69 s; 0.99 s; 0.50 s; 0.19 s; 0.12 s",
            UNBACKED + "the one timing by hand the text dates"),
     _allow(PERF, "What the data buys a model", "1/30 s", "the frame spacing at 30 fps"),
+    _allow(PERF, "The compact head's learning rate", "3 h", "the reproduction's time budget"),
     _allow(PERF, "`evaluate.py`'s timing", "365–378 ms", "the figure issue 12 reported"),
     _allow(PERF, "Segmentation of a photo",
            "217.1 / 839.6 ms; 485.9 / 760.5 ms; 97.9 / 439.1 ms; 78.3 / 462.4 ms; 439–840 ms",
