@@ -69,8 +69,9 @@ def run_variant(name: str, overrides: list[str], data: str, epochs: int, out: Pa
             "last": curve[-1]}  # fmt: skip
 
 
-def blind_val_mse(data: str) -> float:
-    """The input-blind MSE on t1_gfg_full's validation split (training mean garment)."""
+def blind_val_mse(data: str, overrides: tuple[str, ...] = ()) -> float:
+    """The input-blind MSE on t1_gfg_full's validation split (training mean garment);
+    ``overrides``: train.py overrides that choose the split (e.g. ``data.split=sequence``)."""
     import numpy as np
     from hydra import compose, initialize_config_dir
     from hydra.utils import instantiate
@@ -78,7 +79,9 @@ def blind_val_mse(data: str) -> float:
     from garmentnet.metrics import vertex_mse_mm2
 
     with initialize_config_dir(str(REPO / "conf"), version_base=None):
-        cfg = compose("train", overrides=["experiment=t1_gfg_full", f"data.root={data}"])
+        cfg = compose(
+            "train", overrides=["experiment=t1_gfg_full", f"data.root={data}", *overrides]
+        )
     dm = instantiate(cfg.data)
     dm.setup("fit")
     import torch
