@@ -36,11 +36,12 @@ SUFFIX=$([ "$DRAWS" -gt 1 ] && echo "-d$DRAWS" || true)
 OUT=${OUT:-logs/reproduce/$SIZE$SUFFIX}
 # the canonical page is docs/results.md (SIZE=repro, one render, the size's own head); any other
 # setting writes the same layout to docs/results-<what differs>/ (e.g. docs/results-3-renders)
-HEAD=${HEAD:-$([ "$SIZE" = paper ] && echo flatten || echo compact)}
+DEFAULT_HEAD=$([ "$SIZE" = paper ] && echo flatten || echo compact)
+HEAD=${HEAD:-$DEFAULT_HEAD}
 differs=()
 [ "$SIZE" != repro ] && differs+=("$SIZE-scale")
 [ "$DRAWS" -gt 1 ] && differs+=("$DRAWS-renders")
-[ "$HEAD" != "$([ "$SIZE" = paper ] && echo flatten || echo compact)" ] && differs+=("$HEAD-head")
+[ "$HEAD" != "$DEFAULT_HEAD" ] && differs+=("$HEAD-head")
 where=""  # (no `x=$(false)` here: set -e would end the script without a word)
 if [ ${#differs[@]} -gt 0 ]; then where="/results-$(IFS=-; echo "${differs[*]}")"; fi
 DOCS=${DOCS:-docs$where}

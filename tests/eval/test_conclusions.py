@@ -136,7 +136,9 @@ def test_to_resolve_names_sequences_seeds_or_both():
 
     # threshold (gain 10, no paper) 5 -> variance 25 to reach
     only_sequences = to_resolve(10.0, 40.0, 0.0, 20, 3, None)
-    assert only_sequences["sequences"] == math.ceil(20 * 40 / 25) and only_sequences["seeds"] is None
+    assert (
+        only_sequences["sequences"] == math.ceil(20 * 40 / 25) and only_sequences["seeds"] is None
+    )
     seeds = to_resolve(10.0, 5.0, 40.0, 20, 3, None)
     assert seeds["seeds"] == math.ceil(3 * 40 / 20) and seeds["sequences"] is None
     both = to_resolve(10.0, 30.0, 30.0, 20, 3, None)

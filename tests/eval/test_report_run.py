@@ -11,7 +11,9 @@ def test_settings_and_stage_times_make_the_setup_lines(tmp_path):
     env = {"SIZE": "repro", "DRAWS": "1", "HEAD": "compact", "SEEDS": "1,2,3", "TRAINER": "cpu",
            "TRAIN_JOBS": "2", "EPOCHS_TSHIRT": "5", "EPOCHS_DRESS": "10"}  # fmt: skip
     write_settings(tmp_path / "settings.json", env)
-    (tmp_path / "stages.tsv").write_text("generate\t0\t1800\th\ntrain\t1800\t7800\th\ntrain\t100\t400\th\n")
+    (tmp_path / "stages.tsv").write_text(
+        "generate\t0\t1800\th\ntrain\t1800\t7800\th\ntrain\t100\t400\th\n"
+    )
     (tmp_path / "generate").mkdir()
     summary = {"datasets": [{"root": "datasets/tshirt-repro", "garment": "tshirt",
                              "frames": 5279, "sequences": 225, "bodies": 25}]}  # fmt: skip
@@ -21,7 +23,9 @@ def test_settings_and_stage_times_make_the_setup_lines(tmp_path):
     run = read_run(tmp_path)
     assert run["settings"]["seeds"] == "1,2,3" and run["settings"]["logical_cpus"]
     text = "\n".join(setting_section(run, {"Table 1": "4000 training frames"}))
-    assert "HEAD=compact SEEDS=1,2,3" in text and "5279 frames in 225 sequences of 25 bodies" in text
+    assert (
+        "HEAD=compact SEEDS=1,2,3" in text and "5279 frames in 225 sequences of 25 bodies" in text
+    )
     assert "generate 30 min, train 1 h 45 min; **2 h 10 min** in all (stages overlapped" in text
     assert "Table 1**: 4000 training frames" in text
 

@@ -17,7 +17,11 @@ def run(experiment, seed, mse, ncs=0.9, head="lowrank"):
 
 def test_a_compact_experiment_is_its_base_with_the_lowrank_head():
     assert config_key(run("t1_gfg_full_compact", 1, 0)) == ("tshirt", "t1_gfg_full", "lowrank")
-    assert config_key(run("t1_gfg_full", 1, 0, head="flatten")) == ("tshirt", "t1_gfg_full", "flatten")
+    assert config_key(run("t1_gfg_full", 1, 0, head="flatten")) == (
+        "tshirt",
+        "t1_gfg_full",
+        "flatten",
+    )
 
 
 def test_seeds_pool_into_mean_spread_and_variance_of_the_mean():
@@ -45,8 +49,16 @@ def test_without_any_seeded_row_nothing_is_borrowed():
 
 def test_per_sample_values_average_over_seeds():
     samples = [
-        {"experiment": "t1_gfg_full", "garment": "tshirt", "head": "lowrank", "seed": s,
-         "index": i, "sequence": 0, "mse_mm2": m + i, "ncs": 0.9}  # fmt: skip
+        {
+            "experiment": "t1_gfg_full",
+            "garment": "tshirt",
+            "head": "lowrank",
+            "seed": s,
+            "index": i,
+            "sequence": 0,
+            "mse_mm2": m + i,
+            "ncs": 0.9,
+        }  # fmt: skip
         for s, m in ((1, 100.0), (2, 300.0))
         for i in (0, 1)
     ]

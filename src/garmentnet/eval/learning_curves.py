@@ -46,8 +46,10 @@ def _run_names(run: Path) -> tuple[str, str]:
 
 def curve_name(experiment: str, head: str) -> str:
     """A run's name in :data:`MAIN_ROWS`: ``X`` trained with the low-rank head is ``X_compact``."""
-    compact = head == "lowrank" and not experiment.endswith("_compact")
-    return f"{experiment}_compact" if compact else experiment
+    from garmentnet.eval.seeds import COMPACT_SUFFIX  # the inverse of seeds.config_key
+
+    compact = head == "lowrank" and not experiment.endswith(COMPACT_SUFFIX)
+    return f"{experiment}{COMPACT_SUFFIX}" if compact else experiment
 
 
 def read_curves(train_dir: str | Path) -> dict[tuple[str, str], dict]:

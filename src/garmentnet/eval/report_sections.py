@@ -219,8 +219,9 @@ def sensitivity_section(result: dict | None, figure_rel: str | None) -> list[str
 
 def split_section(splits: dict, checks: dict) -> list[str]:
     """The random split against the sequence-level split, row by row and per garment."""
-    rnd = {(r["garment"], r["experiment"]): r for r in splits["random"]}
-    seq = {(r["garment"], r["experiment"]): r for r in splits["sequence"]}
+    # a row is (garment, experiment, head): t1_gfg_full is trained with two heads
+    rnd = {(r["garment"], r["experiment"], r.get("head")): r for r in splits["random"]}
+    seq = {(r["garment"], r["experiment"], r.get("head")): r for r in splits["sequence"]}
     keys = [k for k in rnd if k in seq]
     out = [
         "| garment | experiment | MSE random (mm²) | MSE sequence (mm²) | sequence / random | "

@@ -58,7 +58,7 @@ def _to_resolve(res: dict) -> str:
         options.append(f"about {s} seeds per row")
     if options:
         return f"; at this difference and spread {' or '.join(options)} would decide it ({here})"
-    if scale and scale == scale and math.isfinite(scale):
+    if scale and math.isfinite(scale):
         return (f"; at this difference and spread about {math.ceil(res['clusters'] * scale)} test "
                 f"sequences and {math.ceil(res.get('seeds', 1) * scale)} seeds together would decide it ({here})")  # fmt: skip
     return ""

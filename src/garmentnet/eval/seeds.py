@@ -73,7 +73,6 @@ def pool_rows(rows: Iterable[Mapping]) -> list[dict]:
             k = len(values)
             sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (k - 1)) if k > 1 else math.nan
             row[f"{m}_seed_sd"] = sd
-            row[f"{m}_seed_values"] = values
         blind = float(row.get("baseline_mse") or "nan")
         row["learned"] = round(1.0 - row["mse_mean"] / blind, 4) if blind > 0 else ""
         pooled.append(row)
